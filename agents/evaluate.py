@@ -39,21 +39,27 @@ SUMMARY_COLUMNS = ("peak_dnz_g", "rms_dnz_g", "altitude_loss_ft", "peak_alt_dev_
 __all__ = ["PLANTS", "evaluate", "main", "policy_factory", "summarise"]
 
 
-def policy_factory(spec: str) -> tuple[str, Callable[[Any], Policy]]:
-    """A policy spec as (label, env -> Policy). SB3 models are loaded once, here."""
+def policy_factory(spec: str) -> tuple[str, Callable[[Any], Policy], dict[str, Any]]:
+    """A policy spec as (label, env -> Policy, keyword arguments of the env it flies in).
+
+    SB3 models are loaded once, here; a model's :class:`~agents.spec.AgentSpec` (residual base, preview) is
+    read beside it (:func:`agents.spec.spec_of_model`).
+    """
     from agents.lqr import LQRPolicy
     from agents.pid import PIDDamper
     from agents.policy import SB3Policy, StickFixed
+    from agents.spec import spec_of_model
 
     builders: dict[str, Callable[[Any], Policy]] = {"stick": StickFixed.from_env, "pid": PIDDamper.from_env,
                                                     "lqr": LQRPolicy.from_env}
     if spec in builders:
-        return spec, builders[spec]
+        return spec, builders[spec], {}
     path = Path(spec)
     if path.suffix == ".zip" or path.is_file():
         label = f"{path.parent.name}/{path.stem}" if path.parent.name else path.stem
         sb3 = SB3Policy.load(path, name=label)
-        return label, lambda env: sb3
+        agent = spec_of_model(path)
+        return label, lambda env: agent.policy(sb3, env), agent.env_kwargs()
     raise click.BadParameter(f"{spec!r} is neither stick, pid, lqr nor a model .zip", param_hint="--policies")
 
 
@@ -63,20 +69,23 @@ def evaluate(policies: Sequence[str], winds: str | Path | Sequence[str | Path], 
     from tqdm.auto import tqdm
 
     factories = [policy_factory(p) for p in policies]
-    labels = [label for label, _ in factories]
+    labels = [label for label, _, _ in factories]
     if len(set(labels)) != len(labels):
         raise click.BadParameter(f"policy labels must be distinct, got {labels}", param_hint="--policies")
     files = wind_files(winds)
     rows, episodes = [], {}
     jobs = [(plant, f) for plant in plants for f in files]
     for plant, f in tqdm(jobs, disable=not progress, desc="evaluate", unit="wind"):
-        env = make_eval_env(f, plant)
-        for label, build in factories:
+        envs: dict[str, Any] = {}  # one env per distinct set of env arguments (e.g. a preview)
+        for label, build, kwargs in factories:
+            key = repr(sorted(kwargs.items()))
+            env = envs[key] = envs.get(key) or make_eval_env(f, plant, **kwargs)
             ep = run_episode(env, build(env), seed=0)
             episodes[(plant, f.stem, label)] = ep
             rows.append({"plant": plant, "wind": f.stem, "policy": label, "ended": ep.ended,
                          **episode_metrics(ep.trajectory, ep.terminated)})
-        env.close()
+        for env in envs.values():
+            env.close()
     table = pd.DataFrame(rows)
     if "stick" in labels:
         stick = table[table.policy == "stick"].set_index(["plant", "wind"]).peak_dnz_g

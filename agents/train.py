@@ -24,6 +24,7 @@ with ``reset_num_timesteps=False``: the step counter goes on from the checkpoint
 from __future__ import annotations
 
 import json
+import os
 import pickle
 import re
 import time
@@ -32,6 +33,11 @@ from pathlib import Path
 from typing import Any
 
 import click
+
+from agents.spec import AgentSpec
+
+# before torch (imported in train()) starts its OpenMP runtime: spinning worker threads steal the envs' core
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 ALGOS = ("ppo", "sac", "td3")
 CHECKPOINT_PREFIX = "rl_model"
@@ -85,17 +91,26 @@ def stacked(venv: Any, frame_stack: int) -> Any:
     return VecFrameStack(venv, frame_stack) if frame_stack > 1 else venv
 
 
+def agent_env(maker: str, agent: dict[str, Any], **kwargs: Any) -> Any:
+    """``agents.envs.<maker>(**kwargs)`` with the agent's preview, reward shaping and residual action
+    (:class:`~agents.spec.AgentSpec` given as its dict, which pickles into subprocesses)."""
+    from agents import envs
+
+    spec = AgentSpec.from_dict(agent)
+    return spec.wrap(getattr(envs, maker)(**spec.env_kwargs(), **kwargs))
+
+
 def make_envs(n_envs: int, seed: int, winds: str, monitor_dir: Path | None, vec: str = "auto",
-              env_kwargs: dict[str, Any] | None = None, frame_stack: int = 1) -> Any:
+              env_kwargs: dict[str, Any] | None = None, frame_stack: int = 1, agent: AgentSpec | None = None) -> Any:
     """The vectorised training env (not yet normalised); ``env_kwargs`` go to the env's constructor."""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    from agents.envs import make_train_env
-
     subproc = vec == "subproc" or (vec == "auto" and n_envs > 1)
     kwargs = {"start_method": "fork"} if subproc else None
-    venv = make_vec_env(make_train_env, n_envs=n_envs, seed=seed, env_kwargs={"winds": winds, **(env_kwargs or {})},
+    spec = (agent or AgentSpec()).as_dict()
+    venv = make_vec_env(agent_env, n_envs=n_envs, seed=seed,
+                        env_kwargs={"maker": "make_train_env", "agent": spec, "winds": winds, **(env_kwargs or {})},
                         monitor_dir=str(monitor_dir) if monitor_dir else None,
                         vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv, vec_env_kwargs=kwargs)
     return stacked(venv, frame_stack)
@@ -103,14 +118,14 @@ def make_envs(n_envs: int, seed: int, winds: str, monitor_dir: Path | None, vec:
 
 def make_callbacks(out: Path, log_dir: Path, algo: str, n_envs: int, checkpoint_every: int, eval_every: int,
                    winds: str, seed: int, total: int, env_kwargs: dict[str, Any] | None = None,
-                   frame_stack: int = 1) -> list[Any]:
+                   frame_stack: int = 1, agent: AgentSpec | None = None) -> list[Any]:
     """Checkpoints, validation with best-model saving, and the progress bar."""
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
     from tqdm.auto import tqdm
 
-    from agents.envs import make_validation_env, wind_files
+    from agents.envs import wind_files
 
     class SaveBest(BaseCallback):
         """On a new best validation return: best.zip, best_vecnormalize.pkl, best.json."""
@@ -120,7 +135,7 @@ def make_callbacks(out: Path, log_dir: Path, algo: str, n_envs: int, checkpoint_
             self.model.save(out / "best.zip")
             self.model.get_vec_normalize_env().save(str(out / "best_vecnormalize.pkl"))
             (out / "best.json").write_text(json.dumps({"algo": algo, "steps": int(self.model.num_timesteps),
-                                                       "validation_return": score}, indent=2) + "\n")
+                                                       "validation_return": score, "agent": spec}, indent=2) + "\n")
             return True
 
     class Progress(BaseCallback):
@@ -137,9 +152,10 @@ def make_callbacks(out: Path, log_dir: Path, algo: str, n_envs: int, checkpoint_
         def _on_training_end(self) -> None:
             self.bar.close()
 
+    spec = (agent or AgentSpec()).as_dict()
     n_val = len(wind_files(winds))
-    val = make_vec_env(make_validation_env, n_envs=1, seed=seed + 10_000,
-                       env_kwargs={"winds": winds, **(env_kwargs or {})})
+    val = make_vec_env(agent_env, n_envs=1, seed=seed + 10_000,
+                       env_kwargs={"maker": "make_validation_env", "agent": spec, "winds": winds, **(env_kwargs or {})})
     val = VecNormalize(stacked(val, frame_stack), training=False, norm_reward=False)
     evaluation = EvalCallback(val, n_eval_episodes=n_val, eval_freq=max(eval_every // n_envs, 1), deterministic=True,
                               callback_on_new_best=SaveBest(), log_path=str(log_dir), verbose=0)
@@ -192,11 +208,13 @@ def configure_logger(model: Any, out: Path) -> Path:
 
 def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: bool = False,
           checkpoint_every: int = 50_000, eval_every: int = 50_000, winds: str | None = None,
-          vec: str = "auto", reward_weights: dict[str, float] | None = None, frame_stack: int = 1) -> Any:
+          vec: str = "auto", reward_weights: dict[str, float] | None = None, frame_stack: int = 1,
+          agent: AgentSpec | None = None) -> Any:
     """Train (or resume) and save; returns the model. See the module docstring.
 
     ``reward_weights`` override the env's reward weights (``turbenv.envs.reward.RewardWeights``) in training
-    and validation; a resumed run keeps those and the ``frame_stack`` it was started with.
+    and validation; ``agent`` sets the residual base, the preview and the reward shaping
+    (:class:`~agents.spec.AgentSpec`). A resumed run keeps those and the ``frame_stack`` it was started with.
     """
     import torch
 
@@ -217,21 +235,24 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
     if resume_from is not None:
         reward_weights = run.get("reward_weights") or None
         frame_stack = int(run.get("frame_stack", 1))
+        agent = AgentSpec.from_dict(run.get("agent"))
+    agent = agent or AgentSpec()
     env_kwargs = {"reward_weights": reward_weights} if reward_weights else {}
     first = 0 if resume_from is None else resume_from[1]
-    venv = make_envs(n_envs, seed + first, winds, out / "monitor" / f"from_{first}", vec, env_kwargs, frame_stack)
+    venv = make_envs(n_envs, seed + first, winds, out / "monitor" / f"from_{first}", vec, env_kwargs, frame_stack,
+                     agent)
     model = build_model(algo, venv, seed, out, resume_from)
     log_dir = configure_logger(model, out)
     start = int(model.num_timesteps)
     run.update({"algo": algo, "steps": steps, "seed": seed, "n_envs": n_envs, "winds": winds,
-                "reward_weights": reward_weights or {}, "frame_stack": frame_stack,
+                "reward_weights": reward_weights or {}, "frame_stack": frame_stack, "agent": agent.as_dict(),
                 "hyperparameters": HYPERPARAMETERS[algo], "checkpoint_every": checkpoint_every,
                 "eval_every": eval_every})
     segments = run.setdefault("segments", [])
     t0 = time.perf_counter()
     if steps > start:
         callbacks = make_callbacks(out, log_dir, algo, n_envs, checkpoint_every, eval_every, winds, seed, steps,
-                                   env_kwargs, frame_stack)
+                                   env_kwargs, frame_stack, agent)
         model.learn(total_timesteps=steps - start, callback=callbacks, reset_num_timesteps=False)
     wall = time.perf_counter() - t0
     segments.append({"from_step": start, "to_step": int(model.num_timesteps), "wall_s": round(wall, 1),
@@ -239,7 +260,8 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
     run["wall_s_total"] = round(sum(s["wall_s"] for s in segments), 1)
     model.save(out / "final.zip")
     model.get_vec_normalize_env().save(str(out / "final_vecnormalize.pkl"))
-    (out / "final.json").write_text(json.dumps({"algo": algo, "steps": int(model.num_timesteps)}, indent=2) + "\n")
+    (out / "final.json").write_text(json.dumps({"algo": algo, "steps": int(model.num_timesteps),
+                                                "agent": agent.as_dict()}, indent=2) + "\n")
     run_file.write_text(json.dumps(run, indent=2) + "\n")
     model.get_env().close()
     return model
@@ -261,8 +283,22 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
               help="Override one of the env's reward weights (nz, altitude, pitch, roll, control, control_rate).")
 @click.option("--frame-stack", type=click.IntRange(min=1), default=1, show_default=True,
               help="Observations the policy sees (VecFrameStack).")
+@click.option("--residual", type=click.Choice(["lqr", "pid"]), default=None,
+              help="Learn a correction to this tuned baseline's action (agents.residual).")
+@click.option("--residual-scale", type=click.FloatRange(min=0.0, min_open=True), default=0.3, show_default=True,
+              help="Largest correction, action units.")
+@click.option("--preview-s", type=click.FloatRange(min=0.0), default=0.0, show_default=True,
+              help="Wind preview horizon, s (a forward-looking lidar; with --preview-points).")
+@click.option("--preview-points", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Wind samples ahead in the observation.")
+@click.option("--peak-weight", type=float, default=0.0, show_default=True,
+              help="Reward shaping: weight on the growth of the episode's peak |dnz| (g).")
+@click.option("--band-weight", type=float, default=0.0, show_default=True,
+              help="Reward shaping: weight on (|dh|/150 ft - 1)^2 outside the altitude band.")
 def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, checkpoint_every: int,
-         eval_every: int, winds: str | None, vec: str, reward_weight: tuple[str, ...], frame_stack: int) -> None:
+         eval_every: int, winds: str | None, vec: str, reward_weight: tuple[str, ...], frame_stack: int,
+         residual: str | None, residual_scale: float, preview_s: float, preview_points: int, peak_weight: float,
+         band_weight: float) -> None:
     """Train a stable-baselines3 agent on the plunge env (see the module docstring for what is written)."""
     weights = {}
     for item in reward_weight:
@@ -273,9 +309,10 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
             sep = ""
         if not sep:
             raise click.BadParameter(f"{item!r} is not NAME=VALUE", param_hint="--reward-weight")
+    agent = AgentSpec(residual, residual_scale, preview_s, preview_points, peak_weight, band_weight)
     t0 = time.perf_counter()
     model = train(algo, steps, seed, Path(out), n_envs, resume, checkpoint_every, eval_every, winds, vec,
-                  weights or None, frame_stack)
+                  weights or None, frame_stack, agent)
     click.echo(f"{algo}: {model.num_timesteps} steps in {Path(out)} ({time.perf_counter() - t0:.0f} s wall)")
 
 

@@ -1,0 +1,125 @@
+"""What a trained agent needs around its network: residual base, wind preview, reward shaping.
+
+An :class:`AgentSpec` is recorded by ``agents.train`` in ``run.json``, ``best.json`` and ``final.json`` (key
+``agent``), so that evaluation rebuilds the same env (:meth:`AgentSpec.env_kwargs`: the preview the policy
+observes) and the same policy (:meth:`AgentSpec.policy`: the correction on its baseline). The default spec is a
+plain policy of the default env, so models trained before specs existed load as they did.
+
+Reward shaping (:class:`ShapedReward`, training and validation only; evaluation measures the env's own
+quantities): from each step's reward it subtracts
+
+- ``peak_weight ×`` the growth of the episode's largest |Δn_z| (g) in that step: the sum over an episode is
+  ``peak_weight ×`` the episode's peak, the quantity of the evaluation table;
+- ``band_weight × max(0, |Δh| / band_ft − 1)²``: a penalty outside the ±150 ft altitude band only.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from agents.observation import FT, ObservationMap
+from agents.policy import Policy
+
+
+class ShapedReward(gym.Wrapper):
+    """The env's reward minus a peak-load term and an altitude-band term (see the module docstring)."""
+
+    def __init__(self, env: gym.Env, peak_weight: float = 0.0, band_weight: float = 0.0,
+                 band_ft: float = 150.0) -> None:
+        super().__init__(env)
+        self.peak_weight = float(peak_weight)
+        self.band_weight = float(band_weight)
+        self.band_m = float(band_ft) * FT
+        self.map = ObservationMap.from_env(env)
+        self._peak = 0.0
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        obs, info = self.env.reset(seed=seed, options=options)
+        self._peak = abs(self.map.get(obs, "delta_nz_g"))
+        return obs, info
+
+    def step(self, action: np.ndarray):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        peak = max(self._peak, abs(self.map.get(obs, "delta_nz_g")))
+        excess = max(0.0, abs(self.map.get(obs, "altitude_dev")) / self.band_m - 1.0)
+        shaped = float(reward) - self.peak_weight * (peak - self._peak) - self.band_weight * excess**2
+        self._peak = peak
+        return obs, shaped, terminated, truncated, info
+
+
+@dataclass(frozen=True)
+class AgentSpec:
+    """The agent's setup around its network.
+
+    Attributes
+    ----------
+    residual
+        None (the network's action is the action) or a baseline of :data:`agents.residual.BASES`: the action
+        is that baseline's plus ``residual_scale ×`` the network's (:mod:`agents.residual`).
+    residual_scale
+        Largest correction, action units.
+    preview_s, preview_points
+        The env's wind preview (observation entries ``wind_ahead_*``: a forward-looking lidar); 0: none.
+    peak_weight, band_weight, band_ft
+        Reward shaping in training (:class:`ShapedReward`); 0: the env's reward.
+    """
+
+    residual: str | None = None
+    residual_scale: float = 0.3
+    preview_s: float = 0.0
+    preview_points: int = 0
+    peak_weight: float = 0.0
+    band_weight: float = 0.0
+    band_ft: float = 150.0
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any] | None) -> AgentSpec:
+        """From :meth:`as_dict` (unknown keys ignored, missing ones default)."""
+        names = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in (values or {}).items() if k in names})
+
+    def env_kwargs(self) -> dict[str, Any]:
+        """Constructor arguments of the env the agent observes (the preview)."""
+        if self.preview_points <= 0:
+            return {}
+        return {"preview_s": float(self.preview_s), "preview_points": int(self.preview_points)}
+
+    def wrap(self, env: gym.Env) -> gym.Env:
+        """``env`` (built with :meth:`env_kwargs`) with the training reward and the residual action."""
+        from agents.residual import ResidualAction
+
+        if self.peak_weight or self.band_weight:
+            env = ShapedReward(env, self.peak_weight, self.band_weight, self.band_ft)
+        if self.residual is not None:
+            env = ResidualAction(env, self.residual, self.residual_scale)
+        return env
+
+    def policy(self, network: Policy, env: Any) -> Policy:
+        """The policy to evaluate in ``env``: ``network`` itself, or its correction on the baseline built for
+        ``env``."""
+        if self.residual is None:
+            return network
+        from agents.residual import ResidualPolicy, base_policy
+
+        return ResidualPolicy(base_policy(self.residual, env), network, self.residual_scale, network.name)
+
+
+def spec_of_model(path: str | Path) -> AgentSpec:
+    """The spec recorded beside a model file: ``<stem>.json``, else the run's ``run.json`` (beside the model or,
+    for a checkpoint, one folder up); the default spec when there is none."""
+    path = Path(path)
+    for candidate in (path.with_suffix(".json"), path.parent / "run.json", path.parent.parent / "run.json"):
+        if candidate.is_file():
+            data = json.loads(candidate.read_text())
+            if "agent" in data:
+                return AgentSpec.from_dict(data["agent"])
+    return AgentSpec()
