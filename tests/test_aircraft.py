@@ -8,6 +8,7 @@ import warnings
 from pathlib import Path
 from typing import Annotated, Any
 
+import numpy as np
 import pytest
 from pydantic import Field, TypeAdapter, ValidationError
 
@@ -92,6 +93,12 @@ def test_unknown_keys_warn_once_and_are_kept(tmp_path: Path) -> None:
     assert aircraft_to_dict(aircraft) == content
 
 
+def test_thrust_point(tmp_path: Path) -> None:
+    assert load_aircraft(_write(tmp_path, CONTRACT)).thrust_point_m is None
+    path = _write(tmp_path, _edited("engines.thrust_point_body_m", [1.8, 0.0, 0.125]))
+    np.testing.assert_array_equal(load_aircraft(path).thrust_point_m, [1.8, 0.0, 0.125])
+
+
 def test_save_and_load_round_trip(tmp_path: Path) -> None:
     aircraft = Aircraft("jet", 50000.0, 9e5, 2.5e6, 3.2e6, 4e4, 110.0, 30.0, 3.9, 2, 1e5, {"vane_x_m": 4.0})
     path = tmp_path / "saved.json"
@@ -151,6 +158,24 @@ INVALID: list[tuple[str, Any, str]] = [
         "column 'inertia_kgm2': izz + ixx < iyy: violates the triangle inequality (a physical bound of any rigid body)",
     ),
     ("inertia_kgm2.ixz", 2e6, "column 'inertia_kgm2.ixz': ixz^2 must be less than ixx*izz (a physical bound)"),
+    (
+        "engines.thrust_point_body_m",
+        [1.0, 0.0],
+        "column 'engines.thrust_point_body_m': must be three finite numbers (x, y, z from the c.g., m, each within "
+        "100 m), got [1.0, 0.0]",
+    ),
+    (
+        "engines.thrust_point_body_m",
+        [1.0, "0", 0.2],
+        "column 'engines.thrust_point_body_m': must be three finite numbers (x, y, z from the c.g., m, each within "
+        "100 m), got [1.0, '0', 0.2]",
+    ),
+    (
+        "engines.thrust_point_body_m",
+        [1.0, 0.0, 1e4],
+        "column 'engines.thrust_point_body_m': must be three finite numbers (x, y, z from the c.g., m, each within "
+        "100 m), got [1.0, 0.0, 10000.0]",
+    ),
 ]
 
 

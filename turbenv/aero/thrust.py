@@ -3,10 +3,11 @@
 Per engine, from fuel flow when it is recorded (thrust = fuel flow / TSFC, TSFC growing with Mach as for a
 high-bypass turbofan), else from N1 (static thrust x density lapse σ^0.75 x a power law in the N1 fraction
 above idle). Where the aircraft file gives no thrust table, one scale factor κ multiplies the nominal curve:
-it is calibrated on the quasi-steady part of the record so that the longitudinal force balance
-m g n_x = T - D holds with a nominal drag polar C_D = C_D0 + C_L²/(π A e) (C_D0, e from the aircraft file's
-optional ``thrust``/``drag_polar`` keys, else 0.020 and 0.80). When κ is not identifiable (no quasi-steady
-samples) it stays 1 and the reason is returned.
+it is calibrated on the quasi-steady part of the record so that the body-axis force balance
+m g n_x = T - D cos α + L sin α holds with a nominal drag polar C_D = C_D0 + C_L²/(π A e) (C_D0, e from the
+aircraft file's optional ``drag_polar`` key, else 0.020 and 0.80; the lift from n_z). The thrust's level is
+then only as good as that polar: the accelerometers measure T + X_aero, never T alone. When κ is not
+identifiable (no quasi-steady samples) it stays 1 and the reason is returned.
 """
 
 from __future__ import annotations
@@ -70,16 +71,23 @@ def calibrate_scale(
     wing_area: float,
     aspect_ratio: float,
     quasi_steady: np.ndarray,
+    alpha: np.ndarray | float = 0.0,
     cd0: float = 0.020,
     oswald: float = 0.80,
     g0: float = 9.80665,
 ) -> tuple[float, str]:
-    """κ such that κ T_nom = m g n_x + D_polar on the quasi-steady samples (least squares through 0)."""
+    """κ such that κ T_nom = m g n_x + D cos α - L sin α on the quasi-steady samples (least squares through 0).
+
+    ``alpha`` is the angle of attack, rad (array or scalar): the body x axis sees the drag and the lift rotated by
+    it (at cruise L sin α is comparable to D itself).
+    """
     if not np.any(quasi_steady) or not np.any(nominal_thrust[quasi_steady] > 0):
         return 1.0, "thrust scale not identifiable (no quasi-steady samples with thrust): nominal model kept"
     cl = mass * g0 * nz / (qbar * wing_area)
     drag = qbar * wing_area * (cd0 + cl * cl / (np.pi * aspect_ratio * oswald))
-    need = mass * g0 * nx + drag
+    lift = cl * qbar * wing_area
+    alpha = np.broadcast_to(np.asarray(alpha, dtype=float), np.shape(nx))
+    need = mass * g0 * nx + drag * np.cos(alpha) - lift * np.sin(alpha)
     tn = nominal_thrust[quasi_steady]
     kappa = float(np.sum(tn * need[quasi_steady]) / np.sum(tn * tn))
     if not np.isfinite(kappa) or kappa <= 0:

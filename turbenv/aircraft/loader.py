@@ -13,6 +13,7 @@ and ``ixz^2 < ixx izz`` (Cauchy-Schwarz on ``ixz = sum(m x z)``).
 from __future__ import annotations
 
 import json
+import math
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -94,6 +95,7 @@ def load_aircraft(path: str | Path) -> Aircraft:
     inertia = parsed.inertia_kgm2
     _check_inertia(inertia, path)
     extra = _extra_keys(parsed)
+    _check_thrust_point(extra.get("engines.thrust_point_body_m"), path)
     unknown = [k for k in extra if k not in KNOWN_OPTIONAL]
     if unknown:
         warnings.warn(f"{path}: unknown keys kept but not used: {', '.join(unknown)}", TurbenvWarning, stacklevel=2)
@@ -212,6 +214,22 @@ def _check_inertia(inertia: _Inertia, path: Path) -> None:
             raise InputError(message, path, column="inertia_kgm2")
     if inertia.ixz**2 >= inertia.ixx * inertia.izz:
         raise InputError("ixz^2 must be less than ixx*izz (a physical bound)", path, column="inertia_kgm2.ixz")
+
+
+def _check_thrust_point(value: Any, path: Path) -> None:
+    """``engines.thrust_point_body_m``, when given: three finite numbers within 100 m of the c.g."""
+    if value is None:
+        return
+    ok = (
+        isinstance(value, list) and len(value) == 3
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and abs(v) < 100.0
+                for v in value)
+    )
+    if not ok:
+        raise InputError(
+            f"must be three finite numbers (x, y, z from the c.g., m, each within 100 m), got {value!r}",
+            path, column="engines.thrust_point_body_m",
+        )
 
 
 def _extra_keys(parsed: _AircraftFile) -> dict[str, Any]:

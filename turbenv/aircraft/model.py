@@ -42,6 +42,15 @@ class Aircraft:
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
+    def thrust_point_m(self) -> np.ndarray | None:
+        """Point of application of the resultant thrust, body axes from the c.g. (x fwd, y right, z down), m.
+
+        From the optional key ``engines.thrust_point_body_m`` (validated by the loader); ``None`` if not given.
+        """
+        value = self.extra.get("engines.thrust_point_body_m")
+        return None if value is None else np.asarray(value, dtype=float)
+
+    @property
     def inertia(self) -> np.ndarray:
         """The inertia tensor, 3x3, body axes (x fwd, y right, z down)."""
         return np.array(

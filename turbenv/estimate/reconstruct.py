@@ -239,7 +239,7 @@ def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionCon
     if np.any(t_nom > 0):
         kappa, msg = calibrate_scale(
             t_nom, nx, nz, qbar, mass, aircraft.wing_area_m2, aircraft.span_m**2 / aircraft.wing_area_m2, quasi,
-            float(polar.get("cd0", 0.020)), float(polar.get("oswald", 0.80)),
+            alpha, float(polar.get("cd0", 0.020)), float(polar.get("oswald", 0.80)),
         )
         thrust_model.scale = kappa
         notes.append(msg)
@@ -252,9 +252,10 @@ def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionCon
     qs = qbar * S
     ixx, iyy, izz, ixz = aircraft.ixx, aircraft.iyy, aircraft.izz, aircraft.ixz
 
-    def moments(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """L, M, N from the body rates and their rates: the inertial terms of Eqs. (4)-(6)."""
-        pd_, qd_, rd_ = np.gradient(p, t), np.gradient(q, t), np.gradient(r, t)
+    def moments(p: np.ndarray, q: np.ndarray, r: np.ndarray,
+                rates: tuple[np.ndarray, ...] | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """L, M, N from the body rates and their rates (by differences unless given): the terms of Eqs. (4)-(6)."""
+        pd_, qd_, rd_ = rates if rates is not None else (np.gradient(p, t), np.gradient(q, t), np.gradient(r, t))
         return (ixx * pd_ - ixz * rd_ + (izz - iyy) * q * r - ixz * p * q,
                 iyy * qd_ + (ixx - izz) * p * r + ixz * (p * p - r * r),
                 izz * rd_ - ixz * pd_ + (iyy - ixx) * p * q + ixz * q * r)
@@ -266,6 +267,21 @@ def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionCon
                                         raw["heading"](t, 1))
     p_i, q_i, r_i = gyro.get("p", p_i), gyro.get("q", q_i), gyro.get("r", r_i)
     L, M, N = moments(p_i, q_i, r_i)
+    # the reported coefficients Cl, Cm, Cn (method.md step 3): aerodynamic moments about the c.g., as JSBSim
+    # reports them -- the engines' moment r_T x (T, 0, 0) removed where the aircraft file gives the thrust point
+    # -- from the recorded gyros where there are any (GCV-smoothed 8 Hz rates differentiated once beat a 4 Hz
+    # attitude differentiated twice). The integration keeps L_dyn, M_dyn, N_dyn (the rates that reproduce the
+    # attitudes) and the identification the *_raw columns: the env's thrust acts through the c.g., so the
+    # identified C_m carries the engines' moment.
+    L_rep, M_rep, N_rep = L_dyn, M_dyn, N_dyn
+    if gyro:
+        kin = {"p": p, "q": q, "r": r}
+        rep = [sm[k](t) - biases.values[f"{k}_bias"] if k in gyro else kin[k] for k in "pqr"]
+        rep_dot = [sm[k](t, 1) if k in gyro else np.gradient(kin[k], t) for k in "pqr"]
+        L_rep, M_rep, N_rep = moments(*rep, rates=tuple(rep_dot))
+    arm = aircraft.thrust_point_m
+    if arm is not None:
+        M_rep, N_rep = M_rep - arm[2] * thrust, N_rep + arm[1] * thrust
     alpha_dot = sm["aoa"](t, 1)
     frame = pd.DataFrame(
         {
@@ -278,7 +294,7 @@ def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionCon
             "vg_n": vg_ne[:, 0], "vg_e": vg_ne[:, 1], "wind_n": wind_ne[:, 0], "wind_e": wind_ne[:, 1],
             "thrust": thrust,
             "CX": (mass * G0 * nx - thrust) / qs, "CY": mass * G0 * ny / qs, "CZ": -mass * G0 * nz / qs,
-            "Cl": L_dyn / (qs * b), "Cm": M_dyn / (qs * c), "Cn": N_dyn / (qs * b),
+            "Cl": L_rep / (qs * b), "Cm": M_rep / (qs * c), "Cn": N_rep / (qs * b),
             "Cl_raw": L / (qs * b), "Cm_raw": M / (qs * c), "Cn_raw": N / (qs * b),
             "k1": reduced_frequency(alpha, alpha_dot, va, c, dt),
             "k2": reduced_frequency(phi, sm["roll"](t, 1), va, b, dt),
