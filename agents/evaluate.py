@@ -7,15 +7,17 @@ every plant of ``--plant`` (names of :data:`agents.envs.PLANTS`, comma separated
 - ``results.csv``: one row per (plant,) wind and policy, the metrics of :func:`agents.metrics.episode_metrics`
   and ``peak_reduction_vs_stick`` = 1 - peak |Δn_z| / the stick-fixed one on the same wind;
 - ``summary.csv``: per (plant and) policy, the means over the winds, the peak reduction against stick-fixed
-  and against the best classical baseline (of ``pid`` and ``lqr``, the one with the lowest mean peak
-  |Δn_z|; both means of the per-wind reductions), the number of winds whose largest |Δh| stays within
-  ±150 ft, and the terminations;
+  and against the best classical baseline (of ``pid``, ``lqr`` and ``lqr-preview``, the one with the lowest
+  mean peak |Δn_z|; all means of the per-wind reductions; with several baselines, against each as well), the
+  number of winds whose largest |Δh| stays within ±150 ft, and the terminations;
 - ``results.md``: both tables in Markdown;
 - ``figures/<plant>_<wind>.png``: wind, n_z and altitude histories, one line per policy.
 
 The plant column appears when more than one plant is evaluated. A policy is ``stick``, ``pid``, ``lqr`` (the
-tuned gains of ``agents/gains.json``) or the path of a stable-baselines3 ``.zip`` (with its VecNormalize
-statistics beside it, :meth:`agents.policy.SB3Policy.load`). Deterministic policies give identical tables.
+tuned gains of ``agents/gains.json``), ``lqr-preview`` (the same LQR with the optimal feedforward of a 2 s,
+8-point wind preview, :mod:`agents.preview_lqr`, in an env with that preview) or the path of a
+stable-baselines3 ``.zip`` (with its VecNormalize statistics beside it, :meth:`agents.policy.SB3Policy.load`,
+and its :class:`~agents.spec.AgentSpec`). Deterministic policies give identical tables.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from agents.envs import PLANTS, make_eval_env, wind_files
 from agents.metrics import Episode, episode_metrics, run_episode
 from agents.policy import Policy
 
-CLASSICAL = ("pid", "lqr")
+CLASSICAL = ("pid", "lqr", "lqr-preview")
 ALTITUDE_BAND_FT = 150.0
 SUMMARY_COLUMNS = ("peak_dnz_g", "rms_dnz_g", "altitude_loss_ft", "peak_alt_dev_ft", "peak_pitch_dev_deg",
                    "peak_bank_deg", "rms_elevator_rate_dps", "comfort_awk_mps2")
@@ -48,19 +50,23 @@ def policy_factory(spec: str) -> tuple[str, Callable[[Any], Policy], dict[str, A
     from agents.lqr import LQRPolicy
     from agents.pid import PIDDamper
     from agents.policy import SB3Policy, StickFixed
+    from agents.preview_lqr import PREVIEW_KWARGS, PreviewLQRPolicy
     from agents.spec import spec_of_model
 
     builders: dict[str, Callable[[Any], Policy]] = {"stick": StickFixed.from_env, "pid": PIDDamper.from_env,
                                                     "lqr": LQRPolicy.from_env}
     if spec in builders:
         return spec, builders[spec], {}
+    if spec == "lqr-preview":
+        return spec, PreviewLQRPolicy.from_env, dict(PREVIEW_KWARGS)
     path = Path(spec)
     if path.suffix == ".zip" or path.is_file():
         label = f"{path.parent.name}/{path.stem}" if path.parent.name else path.stem
         sb3 = SB3Policy.load(path, name=label)
         agent = spec_of_model(path)
         return label, lambda env: agent.policy(sb3, env), agent.env_kwargs()
-    raise click.BadParameter(f"{spec!r} is neither stick, pid, lqr nor a model .zip", param_hint="--policies")
+    raise click.BadParameter(f"{spec!r} is neither stick, pid, lqr, lqr-preview nor a model .zip",
+                             param_hint="--policies")
 
 
 def evaluate(policies: Sequence[str], winds: str | Path | Sequence[str | Path], plants: Sequence[str] = ("native",),
@@ -109,12 +115,19 @@ def summarise(table: pd.DataFrame) -> pd.DataFrame:
     for key, group in t.groupby(keys[:-1], sort=False) if len(keys) > 1 else [((), t)]:
         g = group.groupby("policy", sort=False).agg(agg).rename(columns={"wind": "winds"})
         classical = [p for p in CLASSICAL if p in g.index]
+
+        def reduction_vs(baseline: str, group: pd.DataFrame = group) -> pd.Series:
+            ref = group[group.policy == baseline].set_index("wind").peak_dnz_g
+            red = 1.0 - group.peak_dnz_g.to_numpy() / ref.reindex(group.wind).to_numpy()
+            return pd.Series(red, index=group.index).groupby(group.policy).mean()
+
         if classical:
             best = min(classical, key=lambda p: g.loc[p, "peak_dnz_g"])
-            ref = group[group.policy == best].set_index("wind").peak_dnz_g
-            red = 1.0 - group.peak_dnz_g.to_numpy() / ref.reindex(group.wind).to_numpy()
-            g["peak_reduction_vs_best_classical"] = pd.Series(red, index=group.index).groupby(group.policy).mean()
+            g["peak_reduction_vs_best_classical"] = reduction_vs(best)
             g["best_classical"] = best
+            if len(classical) > 1:  # and against each of them
+                for name in classical:
+                    g[f"peak_reduction_vs_{name}"] = reduction_vs(name)
         g = g.reset_index()
         if len(keys) > 1:
             g.insert(0, "plant", key[0] if isinstance(key, tuple) else key)

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from turbenv.envs.plunge import BASE_OBSERVATION
+from turbenv.envs.plunge import BASE_OBSERVATION, PREVIEW_SCALE
 
 FT = 0.3048
 G0 = 9.80665
@@ -54,6 +54,7 @@ class ObservationMap:
             if ch.name == "elevator":
                 elevator = float(ch.half_range)
         scale["elevator_position"] = elevator
+        scale.update({n: PREVIEW_SCALE for n in names if n.startswith("wind_ahead_")})  # m/s
         dt = float(getattr(base, "dt", 1.0 / float(base.metadata.get("render_fps", 8.0))))
         return cls({n: i for i, n in enumerate(names)}, scale, dt, elevator)
 

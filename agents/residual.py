@@ -28,14 +28,21 @@ def _lqr(env: Any) -> Policy:
     return LQRPolicy.from_env(env)
 
 
+def _lqr_preview(env: Any) -> Policy:
+    from agents.preview_lqr import PreviewLQRPolicy
+
+    return PreviewLQRPolicy.from_env(env)
+
+
 def _pid(env: Any) -> Policy:
     from agents.pid import PIDDamper
 
     return PIDDamper.from_env(env)
 
 
-BASES: dict[str, Callable[[Any], Policy]] = {"lqr": _lqr, "pid": _pid}
-"""Baseline name -> env -> the tuned baseline (``agents/gains.json``) for that env."""
+BASES: dict[str, Callable[[Any], Policy]] = {"lqr": _lqr, "lqr-preview": _lqr_preview, "pid": _pid}
+"""Baseline name -> env -> the tuned baseline (``agents/gains.json``) for that env (``lqr-preview`` needs an
+env with a wind preview)."""
 
 
 def base_policy(name: str, env: Any) -> Policy:

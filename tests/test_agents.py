@@ -119,6 +119,27 @@ def test_damper_reduces_the_peak_load_of_a_gust(tmp_path: Path) -> None:
     assert peaks["lqr"] < 0.85 * peaks["stick"], peaks
 
 
+def test_preview_lqr_is_the_lqr_plus_a_feedforward_that_helps(tmp_path: Path) -> None:
+    from agents.preview_lqr import PREVIEW_KWARGS, PreviewLQRPolicy
+
+    t = np.arange(0.0, 20.0 + 1e-9, 0.125)  # the jolt of test_damper_reduces_the_peak_load_of_a_gust
+    s = np.clip((t - 3.0) / 2.5, 0.0, 1.0)
+    pd.DataFrame({"time_s": t, "wind_up_mps": 5.0 * (1.0 - np.cos(2 * np.pi * s))}).to_csv(tmp_path / "jolt.csv")
+    env = make_eval_env(tmp_path / "jolt.csv", **PREVIEW_KWARGS)
+    lqr, preview = LQRPolicy.from_env(env), PreviewLQRPolicy.from_env(env)
+    np.testing.assert_allclose(preview.kx, lqr.K, rtol=1e-9)  # the wind states are exogenous: same feedback
+    assert preview.kw.shape == (1, 17)  # the present wind and 16 steps of 0.125 s
+    obs, info = env.reset(seed=0)
+    for _ in range(30):  # the register starts at the present wind (read from the two angles of attack)
+        W = preview.register(obs)
+        assert W[0] == pytest.approx(info["wind_up"], rel=2e-3, abs=2e-3)  # V_trim for the airspeed
+        obs, *_, info = env.step(preview.act(obs))
+    peaks = {p.name: episode_metrics(run_episode(env, p).trajectory)["peak_dnz_g"] for p in (lqr, preview)}
+    assert peaks["lqr-preview"] < 0.8 * peaks["lqr"], peaks
+    with pytest.raises(ValueError, match="preview"):
+        PreviewLQRPolicy.from_env(make_eval_env(tmp_path / "jolt.csv"))
+
+
 # ------------------------------------------------------------------------------------------- metrics
 def test_wk_weighting_matches_the_iso_table() -> None:
     from scipy import signal as sig
