@@ -21,6 +21,7 @@ import click
 @click.option("--altitude", "altitude_ft", type=float, default=33000.0, show_default=True, help="Trim altitude, ft.")
 @click.option("--mach", type=float, default=0.78, show_default=True, help="Trim Mach number.")
 @click.option("--heading", "heading_deg", type=float, default=90.0, show_default=True, help="Heading, deg true.")
+@click.option("--model", default="737", show_default=True, help="JSBSim aircraft: 737, A320 or B747.")
 @click.option("--truth-rate", type=click.Choice(["40", "20"]), default="40", show_default=True, help="truth.csv, Hz.")
 def synth(
     scenario: str,
@@ -38,17 +39,21 @@ def synth(
     altitude_ft: float,
     mach: float,
     heading_deg: float,
+    model: str,
     truth_rate: str,
 ) -> None:
     """Simulate a synthetic FDR flight (the independent truth) and write it to OUT."""
     from tqdm import tqdm
 
     from turbenv.synth import SCENARIOS, fly, write_flight
+    from turbenv.synth.models import MODELS
 
     if scenario not in SCENARIOS:
         raise click.BadParameter(f"choose from {', '.join(SCENARIOS)}", param_hint="--scenario")
+    if model not in MODELS:
+        raise click.BadParameter(f"choose from {', '.join(MODELS)}", param_hint="--model")
     total = SCENARIOS[scenario].default_duration_s if duration is None else duration
-    with tqdm(total=round(total), unit="s", desc=f"synth {scenario}", leave=False) as bar:
+    with tqdm(total=round(total), unit="s", desc=f"synth {model} {scenario}", leave=False) as bar:
         flight = fly(
             scenario,
             seed,
@@ -64,6 +69,7 @@ def synth(
             altitude_ft=altitude_ft,
             mach=mach,
             heading_deg=heading_deg,
+            model=model,
             progress=bar.update,
         )
     paths = write_flight(flight, out_dir, truth_rate_hz=float(truth_rate))

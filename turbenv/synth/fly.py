@@ -56,7 +56,11 @@ TRUTH_DECIMALS: dict[str, int] = {
 
 @dataclass
 class SynthFlight:
-    """A simulated flight: FDR table (8 Hz base, NaN where no sample), 40 Hz truth, aircraft, wind, metadata."""
+    """A simulated flight: FDR table (8 Hz base, NaN where no sample), 40 Hz truth, aircraft, wind, metadata.
+
+    ``model`` is the JSBSim aircraft flown; it is kept out of ``options`` so that a 737 flight's metadata is the
+    same as before other models existed (``meta["aircraft_model"]`` names it).
+    """
 
     scenario: str
     seed: int
@@ -68,6 +72,7 @@ class SynthFlight:
     trim: TrimPoint
     derivatives: AeroDerivatives
     meta: dict[str, Any] = field(default_factory=dict)
+    model: str = "737"
 
 
 def _internal_table(states: list[PlantState], aircraft: Aircraft) -> pd.DataFrame:
@@ -122,6 +127,7 @@ def fly(
     altitude_ft: float = 33000.0,
     mach: float = 0.78,
     heading_deg: float = 90.0,
+    model: str = "737",
     progress: Callable[[float], None] | None = None,
 ) -> SynthFlight:
     """Simulate ``scenario`` with ``seed`` and record it (module text).
@@ -148,6 +154,8 @@ def fly(
         Turbulence severity of the ``dryden`` and ``von-karman`` scenarios.
     altitude_ft, mach, heading_deg
         Trim condition.
+    model
+        The JSBSim aircraft, a key of :data:`~turbenv.synth.models.MODELS` (the autopilot's gains are the 737's).
     progress
         Called with the simulated seconds advanced, about once per simulated second.
     """
@@ -172,7 +180,7 @@ def fly(
     wind = build_wind(spec, np.random.default_rng([seed, 1]), ctx)
     doublets = Doublets.draw(np.random.default_rng([seed, 2]), horizon)
 
-    with JsbsimPlant(dt) as plant:
+    with JsbsimPlant(dt, model) as plant:
         trim = plant.trim(altitude_ft, mach, heading_deg, wind_ned_mps=tuple(wind.ned_at(0.0)))
         aircraft = aircraft_from_jsbsim(plant)
         derivatives = jsbsim_derivatives(plant)
@@ -210,7 +218,7 @@ def fly(
         "options": options,
         "horizon_s": horizon,
         "jsbsim_version": jsbsim_version,
-        "aircraft_model": "JSBSim aircraft/737 (socket inputs removed)",
+        "aircraft_model": f"JSBSim aircraft/{model} (socket inputs removed)",
         "simulation_rate_hz": SIM_RATE_HZ,
         "internal_rate_hz": INTERNAL_RATE_HZ,
         "trim": {k: float(v) for k, v in vars(trim).items()},
@@ -220,7 +228,7 @@ def fly(
         "channels": [{k: v for k, v in c.items() if k not in ("source", "decimals")} for c in channel_table(specs)],
     }
     return SynthFlight(
-        scenario, seed, options, fdr, internal[list(TRUTH_DECIMALS)], aircraft, wind, trim, derivatives, meta
+        scenario, seed, options, fdr, internal[list(TRUTH_DECIMALS)], aircraft, wind, trim, derivatives, meta, model
     )
 
 
@@ -229,6 +237,8 @@ def synth_command(flight: SynthFlight, out_dir: str | Path, truth_rate_hz: float
     o = flight.options
     parts = ["turbenv", "synth", "--scenario", flight.scenario, "--seed", str(flight.seed), "--out", str(out_dir)]
     parts += ["--duration", f"{o['duration_s']:g}"]
+    if flight.model != "737":
+        parts += ["--model", flight.model]
     defaults = dict(aoa_rate_hz=4.0, vane_bias_deg=0.0, severity="moderate", altitude_ft=33000.0, mach=0.78)
     flags = {"aoa_rate_hz": "--aoa-rate", "vane_bias_deg": "--vane-bias", "severity": "--severity",
              "altitude_ft": "--altitude", "mach": "--mach"}  # fmt: skip

@@ -153,6 +153,7 @@ def jsbsim_derivatives(plant: JsbsimPlant, dalpha_rad: float = 0.005, delevator_
     wind0 = plant.wind_ned_fps
     elevator = plant.surfaces["elevator"]
     cmd0 = plant[elevator.command]
+    gain = elevator.gain_at(elevator.sign * plant[elevator.position])  # the local slope (asymmetric ranges)
     terms = alphadot_functions(plant)
     uvw = np.array([plant["velocities/u-fps"], plant["velocities/v-fps"], plant["velocities/w-fps"]])
     air = np.array([plant["velocities/u-aero-fps"], plant["velocities/v-aero-fps"], plant["velocities/w-aero-fps"]])
@@ -171,7 +172,7 @@ def jsbsim_derivatives(plant: JsbsimPlant, dalpha_rad: float = 0.005, delevator_
             plant.set_wind_ned_fps(*wind0)
             plant.evaluate(3)
         for sign in (1.0, -1.0):
-            plant[elevator.command] = cmd0 + sign * delevator_rad / (elevator.sign * elevator.gain_rad)
+            plant[elevator.command] = cmd0 + sign * delevator_rad / gain
             plant.evaluate(2)
             samples[("de", sign)] = _coefficients(plant, terms)
             plant[elevator.command] = cmd0

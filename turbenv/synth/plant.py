@@ -1,9 +1,12 @@
-"""A small reusable JSBSim plant around the bundled Boeing 737: trim, wind, controls, state, in SI.
+"""A small reusable JSBSim plant around a bundled jet transport (default the 737): trim, wind, controls, state, SI.
 
 The aircraft folder is copied to a temporary directory with the ``<input port=...>`` elements of the model
 file removed, so that loading it binds no socket; nothing else in the model changes.
 
-Conventions verified by experiment (jsbsim 1.3.3, trimmed at 33,000 ft, Mach 0.78, heading 090)
+The other models' surfaces and their measured conventions are in :mod:`turbenv.synth.models`; frame timing,
+load factor, wind, inertia, configuration and initial-condition wind below hold for them as well.
+
+Conventions verified by experiment (jsbsim 1.3.3, 737 trimmed at 33,000 ft, Mach 0.78, heading 090)
 -----------------------------------------------------------------------------------------------
 Frame timing
     ``run()`` first integrates (Propagate is the first model of the frame), then evaluates atmosphere, wind,
@@ -61,33 +64,16 @@ from __future__ import annotations
 import re
 import shutil
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import Any
 
 import numpy as np
 
+from turbenv.synth.models import SURFACES_737, Surface, aircraft_model
 from turbenv.synth.state import FT, LB, LBF, LBF_FT, PSF, RANKINE, SLUG, PlantState, TrimPoint
 
-
-@dataclass(frozen=True)
-class Surface:
-    """How one control surface maps to the model's FCS: contract position = ``sign * gain * (cmd + trim)``."""
-
-    command: str
-    trim: str
-    position: str
-    gain_rad: float
-    sign: float
-
-
-#: the 737 FCS (aerosurface_scale ranges of 737.xml); contract signs per the module docstring
-SURFACES_737: dict[str, Surface] = {
-    "elevator": Surface("fcs/elevator-cmd-norm", "fcs/pitch-trim-cmd-norm", "fcs/elevator-pos-rad", 0.3, 1.0),
-    "aileron": Surface("fcs/aileron-cmd-norm", "fcs/roll-trim-cmd-norm", "fcs/left-aileron-pos-rad", 0.35, -1.0),
-    "rudder": Surface("fcs/rudder-cmd-norm", "fcs/yaw-trim-cmd-norm", "fcs/rudder-pos-rad", 0.35, 1.0),
-}
+__all__ = ["SURFACES_737", "JsbsimPlant", "Surface"]  # the surface types are re-exported from models
 
 
 #: commands and positions set to 0 before trimming: cruise configuration (gear up, flaps and spoilers in)
@@ -147,7 +133,8 @@ class JsbsimPlant:
     dt_s
         Integration step, s (default 1/120).
     model
-        Aircraft folder name under JSBSim's ``aircraft`` directory; :data:`SURFACES_737` describes its FCS.
+        Aircraft folder name under JSBSim's ``aircraft`` directory, a key of
+        :data:`~turbenv.synth.models.MODELS` (whose entry describes its FCS).
 
     Use as a context manager or call :meth:`close` to delete the temporary aircraft copy.
     """
@@ -155,6 +142,7 @@ class JsbsimPlant:
     def __init__(self, dt_s: float = 1.0 / 120.0, model: str = "737") -> None:
         import jsbsim
 
+        self.surfaces: dict[str, Surface] = aircraft_model(model).surfaces
         self.dt_s = float(dt_s)
         self.model = model
         self.jsbsim_version = str(jsbsim.__version__)
@@ -172,7 +160,6 @@ class JsbsimPlant:
         self.aircraft_dir = self._tmp / "aircraft" / model
         self.engine_dir = root / "engine"
         self.n_engines = int(self.fdm.get_propulsion().get_num_engines())
-        self.surfaces = SURFACES_737
         self._nodes: dict[str, Any] = {}
         self._wind_fps = (0.0, 0.0, 0.0)
         self._euler_steps = 0
@@ -326,7 +313,7 @@ class JsbsimPlant:
         for key, value in (("elevator", elevator_rad), ("aileron", aileron_rad), ("rudder", rudder_rad)):
             if value is not None:
                 s = self.surfaces[key]
-                self[s.command] = value / (s.sign * s.gain_rad) - self[s.trim]
+                self[s.command] = s.normalised(value) - self[s.trim]
         if throttle is not None:
             for k in range(self.n_engines):
                 self[f"fcs/throttle-cmd-norm[{k}]"] = float(np.clip(throttle, 0.0, 1.0))
