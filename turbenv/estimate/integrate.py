@@ -12,6 +12,11 @@ half-step grid):
    the self-reference form, λ_α = f_α/(1 - Z_α̇) (Eqs. 20-22) and λ_β = f_β/(1 - Y_β̇) (Eqs. 26-27) from the
    fuzzy models' derivatives; Newtonian relaxation of z_e toward the pressure altitude (k_g, Eq. 28), of y_e
    toward the recorded track (C₂) and of φ toward the recorded bank (C₁); the tailwind varying as recorded.
+   Nothing in Eqs. (1)-(3) driven by data forces pulls α back: errors of the forces, of q and of the gravity
+   term integrate into a slow drift of α_m (the z_e relaxation cannot correct it, α drives z_e and not the
+   reverse). So α, too, relaxes (C_α) toward the kinematic α_m of the reconstruction -- the ground velocity
+   (recorded ground speed and track, the bias-analysis climb rate) in body axes, drift-free because it is tied
+   to the recorded altitude. Below C_α/2π α_m follows the kinematics, above it the integrated dynamics.
 """
 
 from __future__ import annotations
@@ -39,6 +44,7 @@ class DampingGains:
     k_g: float = 10.0  # z_e toward pressure altitude, 1/s (Eq. 28)
     c2: float = 2.0  # y_e toward the recorded track, 1/s
     c1: float = 0.1  # φ toward the recorded bank angle, 1/s
+    c_alpha: float = 0.1  # α toward the kinematic α_m, 1/s (explicit term: |C_α h| ≪ 1); as slow as C₁
     min_one_minus_zadot: float = 0.2  # guard of 1 - Z_α̇ and 1 - Y_β̇ (the paper's "large and positive" case)
     max_damping: float = 5.0  # |λ| bound, 1/s: f_α of a transport is O(1/s); past |λh| ~ 1 Lawson loses accuracy
 
@@ -111,17 +117,23 @@ def run_method(
     coeffs = fr[["CX", "CY", "CZ"]].to_numpy()  # method 1: force coefficients (moments rescale the data)
     wind0 = np.array([fr.wind_n.iloc[0], fr.wind_e.iloc[0], 0.0])
     y_ref = cumulative_trapezoid(fr.vg_e.to_numpy(), t, initial=0.0)
-    th, (F_h, M_h, C_h, m_h, thr_h, z_h, y_h, phi_h, q_h) = _half_grid(
-        t, forces, moments, coeffs, mass, fr.thrust.to_numpy(), -rec.biases.h, y_ref, fr.phi.to_numpy(), q_s
+    th, (F_h, M_h, C_h, m_h, thr_h, z_h, y_h, phi_h, q_h, a_h) = _half_grid(
+        t, forces, moments, coeffs, mass, fr.thrust.to_numpy(), -rec.biases.h, y_ref, fr.phi.to_numpy(), q_s,
+        fr.alpha_m_kin.to_numpy(),
     )
     half = 0.5 * (t[1] - t[0])
     args = (float(ac.ixx), float(ac.iyy), float(ac.izz), float(ac.ixz), rec.gravity)
     def index(tt: float) -> int:
         return min(int(round((tt - t[0]) / half)), th.size - 1)
 
+    c_alpha = gains.c_alpha if method == 3 else 0.0
+
     def f_data(tt: float, x: np.ndarray) -> np.ndarray:
         i = index(tt)
-        return _rhs_compiled(x, F_h[i : i + 1], M_h[i : i + 1], float(m_h[i]), *args)
+        dx = _rhs_compiled(x, F_h[i : i + 1], M_h[i : i + 1], float(m_h[i]), *args)
+        if c_alpha:
+            dx[0, S.ALPHA] -= c_alpha * (x[0, S.ALPHA] - a_h[i])  # α toward the kinematic α_m, as in Eq. (28)
+        return dx
 
     # density at the integrated altitude, by table (isa() per RK stage costs 0.3 ms), scaled by the record's
     # mean density ratio to ISA (its temperature deviation)
