@@ -5,7 +5,11 @@ acceleration shows. The fitted normal-force model C_Z(α, ...) is inverted for �
 (Newton from the smoothed vane: α_lift solves C_Z,model(α, inputs(t)) = C_Z,data(t)); the vane then fixes
 what the model cannot: the smoothed residual (vane - α_lift) at the vane's own sample times is added back.
 The result follows the vane at low frequency and the normal force at high frequency -- a complementary
-fusion whose crossover is set by the vane's sample rate through the GCV smoothing of the residual.
+fusion whose crossover the GCV smoothing of the residual sets from the residual's own spectrum. On the JSBSim
+validation flights the residual is nearly white (0.07-0.12° at the vane samples, model error and vane noise)
+and GCV keeps only its slow part: a crossover near 0.006 Hz, so the vane fixes the level and the trend and the
+normal force everything faster. :attr:`FusedAlpha.gcv_rms` lets the caller check that this predicts a vane
+sample left out at least as well as the vane's own smoothing.
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from turbenv.aero.aerodynamics import FuzzyAerodynamics
-from turbenv.estimate.timebase import smooth_channel
+from turbenv.estimate.timebase import gcv_scores, smooth_channel
 from turbenv.fdr.record import Channel
 
 
@@ -28,6 +32,7 @@ class FusedAlpha:
     alpha_lift: np.ndarray
     residual_rms: float  # RMS of (vane - α_lift) at the vane samples, rad
     correction_rms: float  # RMS of (smoothed residual - raw residual) at the vane samples: fusion error scale, rad
+    gcv_rms: float  # √GCV of the residual's smoothing: RMS error of predicting a vane sample left out, rad
 
 
 def fuse_alpha(
@@ -53,4 +58,5 @@ def fuse_alpha(
         alpha_lift=alpha,
         residual_rms=float(np.sqrt(np.mean(resid_samples**2))),
         correction_rms=float(sm.residual_rms),
+        gcv_rms=float(np.sqrt(gcv_scores(vane.time_s, resid_samples, np.array([sm.lam]))[0])),
     )

@@ -44,14 +44,14 @@ class Smoothed:
         return self.spline(t, nu)
 
 
-def gcv_lam(t: np.ndarray, y: np.ndarray) -> float:
-    """Smoothing parameter of a cubic smoothing spline chosen by generalised cross-validation.
+def gcv_scores(t: np.ndarray, y: np.ndarray, lams: np.ndarray) -> np.ndarray:
+    """GCV(lam) = n RSS / (n - tr H)^2 of a cubic smoothing spline of uniform samples, for each of ``lams``.
 
     On a uniform grid of spacing Δ the smoothing spline acts, away from the ends, as the filter
-    H(ω) = 1 / (1 + lam Δ ω^4). GCV(lam) = n RSS / (n - tr H)^2 is evaluated in the frequency domain from one
-    FFT of the linearly detrended samples, over a log grid of lam, and the minimiser is returned. This is the
-    GCV choice of :func:`scipy.interpolate.make_smoothing_spline` (which does not return its lam) at the cost
-    of one FFT instead of a dense search.
+    H(ω) = 1 / (1 + lam Δ ω^4); RSS and tr H are evaluated in the frequency domain from one FFT of the linearly
+    detrended samples. GCV estimates the mean squared error of predicting a sample left out of the fit (noise
+    included), so it compares smoothers with different degrees of freedom fairly, where the in-sample RSS does
+    not.
     """
     n = t.size
     dt = float(np.median(np.diff(t)))
@@ -62,12 +62,22 @@ def gcv_lam(t: np.ndarray, y: np.ndarray) -> float:
     if n % 2 == 0:
         weight[-1] = 1.0
     omega4 = (2.0 * np.pi * np.fft.rfftfreq(n, dt)) ** 4
-    lams = np.logspace(-12, 8, 161) * dt**3
-    H = 1.0 / (1.0 + lams[:, None] * dt * omega4[None, :])
+    H = 1.0 / (1.0 + np.atleast_1d(lams)[:, None] * dt * omega4[None, :])
     rss = ((1.0 - H) ** 2 * spec * weight).sum(axis=1) / n
     trace = (H * weight).sum(axis=1)
-    gcv = n * rss / np.maximum(n - trace, 1e-9) ** 2
-    return float(lams[int(np.argmin(gcv))])
+    return n * rss / np.maximum(n - trace, 1e-9) ** 2
+
+
+def gcv_lam(t: np.ndarray, y: np.ndarray) -> float:
+    """Smoothing parameter of a cubic smoothing spline chosen by generalised cross-validation.
+
+    The minimiser of :func:`gcv_scores` over a log grid of lam: the GCV choice of
+    :func:`scipy.interpolate.make_smoothing_spline` (which does not return its lam) at the cost of one FFT
+    instead of a dense search.
+    """
+    dt = float(np.median(np.diff(t)))
+    lams = np.logspace(-12, 8, 161) * dt**3
+    return float(lams[int(np.argmin(gcv_scores(t, y, lams)))])
 
 
 def smooth_channel(ch: Channel, lam: float | None = None, unwrap: bool = False) -> Smoothed:

@@ -22,6 +22,7 @@ from turbenv.estimate.alpha import fuse_alpha
 from turbenv.estimate.identify import fit_aerodynamics, frame_with_alpha
 from turbenv.estimate.integrate import DampingGains, Trajectory, damping_coefficients, run_method
 from turbenv.estimate.reconstruct import Reconstruction, ReconstructionConfig, reconstruct
+from turbenv.estimate.timebase import gcv_scores
 from turbenv.estimate.validation import CUTOFF_HZ
 from turbenv.fdr.record import FdrRecord
 
@@ -166,14 +167,16 @@ def _estimate_wind(record: FdrRecord, aircraft: Aircraft, config: EstimateConfig
         aero_f = fit_aerodynamics(rec, cfg.n_alpha_mf, alpha=fused.alpha, quasi_steady=cfg.quasi_steady)
         fr_f = frame_with_alpha(rec, fused.alpha)
         fused = fuse_alpha(fr_f, aero_f, vane, b_alpha)
-        vane_scatter = rec.smoothed["aoa"].residual_rms
-        if fused.correction_rms <= vane_scatter:  # the fusion explains the vane samples at least as well
+        # the fusion must predict a vane sample left out at least as well as the vane's own smoothing does (GCV:
+        # in-sample scatter would favour the vane spline, which spends far more degrees of freedom on the samples)
+        vane_gcv = float(np.sqrt(gcv_scores(vane.time_s, vane.values, np.array([rec.smoothed["aoa"].lam]))[0]))
+        if fused.gcv_rms <= vane_gcv:
             aero, fr = aero_f, fr_f
             alpha_total, sigma_at = fused.alpha, max(fused.correction_rms, 1e-5) * lp_factor
         else:
             rec.notes.append(
-                f"the normal-force model does not sharpen the vane (scatter {np.degrees(fused.correction_rms):.3f}° "
-                f"> the vane's own {np.degrees(vane_scatter):.3f}°): vane used alone")
+                f"the normal-force model does not sharpen the vane (GCV error {np.degrees(fused.gcv_rms):.3f}° "
+                f"> the vane's own {np.degrees(vane_gcv):.3f}°): vane used alone")
     if np.isnan(aero.scores["CZ"]["r2_test"]):  # the vane is used alone: score the kept models held-out
         aero = fit_aerodynamics(rec, cfg.n_alpha_mf, quasi_steady=cfg.quasi_steady)
     inputs = {c: fr[c].to_numpy() for c in fr.columns}
