@@ -21,7 +21,7 @@ import click
 @click.option("--altitude", "altitude_ft", type=float, default=33000.0, show_default=True, help="Trim altitude, ft.")
 @click.option("--mach", type=float, default=0.78, show_default=True, help="Trim Mach number.")
 @click.option("--heading", "heading_deg", type=float, default=90.0, show_default=True, help="Heading, deg true.")
-@click.option("--model", default="737", show_default=True, help="JSBSim aircraft: 737, A320 or B747.")
+@click.option("--model", default="737", show_default=True, help="JSBSim aircraft: 737, A320, B747, 787-8 or MD11.")
 @click.option("--truth-rate", type=click.Choice(["40", "20"]), default="40", show_default=True, help="truth.csv, Hz.")
 def synth(
     scenario: str,

@@ -1,7 +1,7 @@
 """Synthetic flight-data records from JSBSim: turbenv's independent truth.
 
 - :mod:`turbenv.synth.plant` -- :class:`JsbsimPlant`, a trimmed JSBSim jet transport with wind and controls.
-- :mod:`turbenv.synth.models` -- the aircraft it flies (737, A320, B747) and their verified FCS conventions.
+- :mod:`turbenv.synth.models` -- the aircraft it flies (737, A320, B747, 787-8, MD11), their verified FCS conventions.
 - :mod:`turbenv.synth.jsbsim_model` -- the model's own aircraft data and stability derivatives.
 - :mod:`turbenv.synth.scenarios` -- the seeded wind scenarios.
 - :mod:`turbenv.synth.autopilot` -- the autopilot and pilot doublets that make the controls move.

@@ -5,7 +5,7 @@ before the trim, socket inputs removed, heading 090): each command stepped by +-
 once with integration suspended, the surface positions and aerodynamic moments read back. The 737's own are
 in :mod:`turbenv.synth.plant`. ``tests/test_synth_models.py`` re-checks the signs on every model.
 
-Common to the 737, A320 and B747
+Common to the 737, A320, B747, 787-8 and MD11
     ``fcs/elevator-cmd-norm`` + ``fcs/pitch-trim-cmd-norm`` drive ``fcs/elevator-pos-rad``; a positive step
     raises the position and gives a nose-down pitching moment: ``elev = elevator-pos-rad``. A positive
     ``fcs/aileron-cmd-norm`` raises ``left-aileron-pos-rad`` (trailing edge down), lowers the right one and
@@ -30,6 +30,19 @@ B747 (4 x CF6-80C2-B1F, 58,000 lbf; S 5648 ft^2, b 211.5 ft, c 27.31 ft; 249,970
     below zero, 0.175 above), ailerons and rudder +-0.35 rad. Measured: elevator +-0.1 -> +-0.035 rad,
     -+1,249,000 lbf ft; aileron +0.1 -> left +0.035, right -0.035 rad, +755,200 lbf ft; rudder +0.1 ->
     +0.035 rad, -1,055,900 lbf ft (yaw damper 2 r above 11 psf, clipped to +-0.2). J13 = -970,000 slug ft^2.
+787-8 (2 x Trent 1000, 66,500 lbf, TSFC 0.27 lb/(lbf h); S 3502 ft^2, b 192 ft, c 38.94 ft; 190,520 kg)
+    FL350, Mach 0.85 trims at alpha 1.62 deg, throttle 0.770, N1 83.9 %, fuel flow 1.11 lb/s per engine.
+    Elevator +-0.35, ailerons +-0.25, rudder +-0.25 rad (the rudder command sum is clipped to +-0.25 before
+    the damper). Measured: elevator +-0.1 -> +-0.035 rad, -+1,082,800 lbf ft; aileron +0.1 -> left *and
+    right* +0.025 rad (the model's right aileron is not mirrored; the moment follows the left one),
+    +303,600 lbf ft; rudder +0.1 -> +0.025 rad, -424,500 lbf ft. Its inertia (from a YASim solution) is not
+    that of a rigid body: ixx + iyy = 0.68 izz as loaded, so the aircraft file it gives is refused by
+    :func:`turbenv.aircraft.load_aircraft`.
+MD11 (3 x CF6-80C2, 60,200 lbf, centre engine above the CG; S 3648 ft^2, b 169.5 ft, c 21.52 ft; 180,530 kg)
+    FL330, Mach 0.82 trims at alpha 2.99 deg, throttle 0.595, N1 71.6 %, fuel flow 1.78 lb/s per engine.
+    Elevator -0.35..+0.30 rad (asymmetric), ailerons and rudder +-0.35. Measured: elevator +-0.1 -> +-0.035
+    rad, -+600,700 lbf ft; aileron +0.1 -> left +0.035, right -0.035 rad, +405,300 lbf ft; rudder +0.1 ->
+    +0.035 rad, -558,800 lbf ft. J13 = 0. As for the 787-8, ixx + iyy = 0.93 izz: the aircraft file is refused.
 """
 
 from __future__ import annotations
@@ -104,6 +117,10 @@ MODELS: dict[str, AircraftModel] = {
                       0.78, "Airbus A320, 2 x CFM56-5"),
         AircraftModel("B747", _surfaces((0.175, 0.35), (0.35, 0.35), 0.35), 35000.0, 0.85,
                       "Boeing 747, 4 x CF6-80C2-B1F"),
+        AircraftModel("787-8", _surfaces((0.35, 0.35), (0.25, 0.25), 0.25), 35000.0, 0.85,
+                      "Boeing 787-8, 2 x Trent 1000"),
+        AircraftModel("MD11", _surfaces((0.3, 0.35), (0.35, 0.35), 0.35), 33000.0, 0.82,
+                      "McDonnell Douglas MD-11, 3 x CF6-80C2"),
     )
 }  # fmt: skip
 
