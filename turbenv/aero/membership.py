@@ -93,7 +93,7 @@ def _memberships(z: float, c: np.ndarray, m: int, kind: int, width: float, out: 
 
 
 @numba.njit(cache=True, nogil=True)
-def _row_features(x, mean, scale, premise, centres, counts, kind, width, rules, mu, z1, phi) -> None:
+def row_features(x, mean, scale, premise, centres, counts, kind, width, rules, mu, z1, phi) -> None:
     """Standardised inputs ``z1 = [1, z]`` and normalised rule strengths ``phi`` of one raw input row ``x``."""
     d = x.shape[0]
     z1[0] = 1.0
@@ -126,7 +126,7 @@ def _row_features(x, mean, scale, premise, centres, counts, kind, width, rules, 
 
 
 @numba.njit(cache=True, nogil=True)
-def _row_output(z1: np.ndarray, phi: np.ndarray, coef: np.ndarray) -> float:
+def row_output(z1: np.ndarray, phi: np.ndarray, coef: np.ndarray) -> float:
     """The model output for one row: the strength-weighted mean of the rules' linear functions."""
     y = 0.0
     for r in range(coef.shape[0]):
@@ -140,6 +140,29 @@ def _row_output(z1: np.ndarray, phi: np.ndarray, coef: np.ndarray) -> float:
 
 
 @numba.njit(cache=True, nogil=True)
+def output_varied(x, k, value, mean, scale, premise, centres, counts, kind, width, rules, coef, z1, phi, mu, z1v,
+                  phiv) -> float:
+    """The output at the row ``x`` with input ``k`` set to ``value``, given ``z1, phi`` of ``x`` itself.
+
+    The strengths depend on the premise inputs only: where ``k`` is not one, the row shares ``phi`` and only
+    its standardised input ``z_k`` changes (the same arithmetic as evaluating the row afresh, at a fraction of
+    the cost); where it is, the row is evaluated afresh. ``z1v``, ``phiv`` (and ``mu``) are work buffers; ``x``
+    is left as it was.
+    """
+    for p in range(premise.shape[0]):
+        if premise[p] == k:
+            saved = x[k]
+            x[k] = value
+            row_features(x, mean, scale, premise, centres, counts, kind, width, rules, mu, z1v, phiv)
+            x[k] = saved
+            return row_output(z1v, phiv, coef)
+    for j in range(x.shape[0] + 1):
+        z1v[j] = z1[j]
+    z1v[k + 1] = (value - mean[k]) / scale[k]
+    return row_output(z1v, phi, coef)
+
+
+@numba.njit(cache=True, nogil=True)
 def features(X, mean, scale, premise, centres, counts, kind, width, rules):
     """``(z1, phi)`` for every row of the raw input matrix ``X``: shapes ``(n, d + 1)`` and ``(n, rules)``."""
     n, d = X.shape
@@ -147,7 +170,7 @@ def features(X, mean, scale, premise, centres, counts, kind, width, rules):
     phi = np.empty((n, rules.shape[0]))
     mu = np.empty((premise.shape[0], max(1, centres.shape[1])))
     for i in range(n):
-        _row_features(X[i], mean, scale, premise, centres, counts, kind, width, rules, mu, z1[i], phi[i])
+        row_features(X[i], mean, scale, premise, centres, counts, kind, width, rules, mu, z1[i], phi[i])
     return z1, phi
 
 
@@ -160,8 +183,8 @@ def evaluate(X, mean, scale, premise, centres, counts, kind, width, rules, coef)
     phi = np.empty(rules.shape[0])
     mu = np.empty((premise.shape[0], max(1, centres.shape[1])))
     for i in range(n):
-        _row_features(X[i], mean, scale, premise, centres, counts, kind, width, rules, mu, z1, phi)
-        out[i] = _row_output(z1, phi, coef)
+        row_features(X[i], mean, scale, premise, centres, counts, kind, width, rules, mu, z1, phi)
+        out[i] = row_output(z1, phi, coef)
     return out
 
 
@@ -178,9 +201,9 @@ def central_difference(X, k, h, mean, scale, premise, centres, counts, kind, wid
         x[:] = X[i]
         x[k] = X[i, k] + h
         up = x[k]
-        _row_features(x, mean, scale, premise, centres, counts, kind, width, rules, mu, z1, phi)
-        f_up = _row_output(z1, phi, coef)
+        row_features(x, mean, scale, premise, centres, counts, kind, width, rules, mu, z1, phi)
+        f_up = row_output(z1, phi, coef)
         x[k] = X[i, k] - h
-        _row_features(x, mean, scale, premise, centres, counts, kind, width, rules, mu, z1, phi)
-        out[i] = (f_up - _row_output(z1, phi, coef)) / (up - x[k])
+        row_features(x, mean, scale, premise, centres, counts, kind, width, rules, mu, z1, phi)
+        out[i] = (f_up - row_output(z1, phi, coef)) / (up - x[k])
     return out

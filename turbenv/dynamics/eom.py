@@ -7,80 +7,88 @@ come from (FDR data, fuzzy-logic models, thrust model) is the business of the ca
 
 Conventions: body axes x forward, y right, z down; X, Y, Z the total non-gravitational force (aerodynamic plus
 thrust) in body axes, N; L, M, N the total moments about the centre of gravity, N m; the state as in
-:mod:`turbenv.dynamics.state`. The function is written with array expressions only, so that numba compiles
-the very same source (:data:`sixdof_rhs` is the compiled one when numba is installed).
+:mod:`turbenv.dynamics.state`. The equations are :func:`sixdof_point`, scalar arithmetic on one state: compiled,
+it has no temporaries, and the env's compiled plant calls it directly; :func:`sixdof_rhs` applies it to rows (a
+compiled loop; without numba the same source runs on numpy columns).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from turbenv.dynamics._jit import maybe_njit
+from turbenv.dynamics._jit import HAVE_NUMBA, maybe_njit
 
 G0 = 9.80665
 
 
-def _sixdof_rhs(
-    x: np.ndarray,
-    forces: np.ndarray,
-    moments: np.ndarray,
-    mass: float,
-    ixx: float,
-    iyy: float,
-    izz: float,
-    ixz: float,
-    g: float,
-) -> np.ndarray:
-    V = x[:, 0]
-    al = x[:, 1]
-    be = x[:, 2]
-    p = x[:, 3]
-    q = x[:, 4]
-    r = x[:, 5]
-    th = x[:, 6]
-    ph = x[:, 7]
-    ps = x[:, 8]
+@maybe_njit
+def sixdof_point(V: float, al: float, be: float, p: float, q: float, r: float, th: float, ph: float, ps: float,
+                 X: float, Y: float, Z: float, L: float, M: float, N: float, mass: float, ixx: float, iyy: float,
+                 izz: float, ixz: float, g: float) -> tuple[float, ...]:
+    """dx/dt of one state, Eqs. (1)-(12): the 12 derivatives in the order of :mod:`turbenv.dynamics.state`.
+
+    The equations themselves (scalar arithmetic: no temporaries when compiled). Arguments are the state
+    (V, α_m, β_m, p, q, r, θ, φ, ψ; the position does not enter), the forces X, Y, Z and moments L, M, N, the
+    mass and inertias and g. Written with numpy's functions, so the same source also takes arrays of states
+    (the pure-numpy path).
+    """
     sa, ca = np.sin(al), np.cos(al)
     sb, cb = np.sin(be), np.cos(be)
     st, ct = np.sin(th), np.cos(th)
     sp, cp = np.sin(ph), np.cos(ph)
     ss, cs = np.sin(ps), np.cos(ps)
 
-    ax = forces[:, 0] / mass - g * st  # X/m - g sin(theta)
-    ay = forces[:, 1] / mass + g * ct * sp  # Y/m + g cos(theta) sin(phi)   (Eq. 3 corrected)
-    az = forces[:, 2] / mass + g * ct * cp  # Z/m + g cos(theta) cos(phi)
+    ax = X / mass - g * st  # X/m - g sin(theta)
+    ay = Y / mass + g * ct * sp  # Y/m + g cos(theta) sin(phi)   (Eq. 3 corrected)
+    az = Z / mass + g * ct * cp  # Z/m + g cos(theta) cos(phi)
 
-    out = np.empty_like(x)
-    out[:, 0] = ax * ca * cb + ay * sb + az * sa * cb  # Eq. (1)
-    out[:, 1] = ((-ax / V - r * sb) * sa + (az / V - p * sb) * ca) / cb + q  # Eq. (2)
-    out[:, 2] = (-ax * sb / V - r) * ca + ay * cb / V + (-az * sb / V + p) * sa  # Eq. (3)
+    dV = ax * ca * cb + ay * sb + az * sa * cb  # Eq. (1)
+    dal = ((-ax / V - r * sb) * sa + (az / V - p * sb) * ca) / cb + q  # Eq. (2)
+    dbe = (-ax * sb / V - r) * ca + ay * cb / V + (-az * sb / V + p) * sa  # Eq. (3)
 
-    L = moments[:, 0]
-    M = moments[:, 1]
-    N = moments[:, 2]
     A = 1.0 - ixz * ixz / (ixx * izz)  # Eqs. (4), (6) corrected
-    out[:, 3] = (
+    dp = (
         L + ixz * N / izz + ixz * (1.0 + (ixx - iyy) / izz) * p * q + (iyy - izz - ixz * ixz / izz) * q * r
     ) / (A * ixx)  # Eq. (4)
-    out[:, 4] = (M + ixz * (r * r - p * p) + (izz - ixx) * r * p) / iyy  # Eq. (5)
-    out[:, 5] = (
+    dq = (M + ixz * (r * r - p * p) + (izz - ixx) * r * p) / iyy  # Eq. (5)
+    dr = (
         ixz * L / ixx + N + (ixx - iyy + ixz * ixz / ixx) * p * q + ((iyy - izz) / ixx - 1.0) * ixz * q * r
     ) / (A * izz)  # Eq. (6)
 
-    out[:, 6] = q * cp - r * sp  # Eq. (7)
-    out[:, 7] = p + st / ct * (q * sp + r * cp)  # Eq. (8)
-    out[:, 8] = (q * sp + r * cp) / ct  # Eq. (9)
+    dth = q * cp - r * sp  # Eq. (7)
+    dph = p + st / ct * (q * sp + r * cp)  # Eq. (8)
+    dps = (q * sp + r * cp) / ct  # Eq. (9)
 
     u = V * cb * ca  # Eq. (13)
     v = V * sb  # Eq. (14)
     w = V * cb * sa  # Eq. (15)
-    out[:, 9] = u * ct * cs + v * (sp * st * cs - cp * ss) + w * (cp * st * cs + sp * ss)  # Eq. (10)
-    out[:, 10] = u * ct * ss + v * (sp * st * ss + cp * cs) + w * (cp * st * ss - sp * cs)  # Eq. (11)
-    out[:, 11] = -u * st + v * sp * ct + w * cp * ct  # Eq. (12)
+    dxe = u * ct * cs + v * (sp * st * cs - cp * ss) + w * (cp * st * cs + sp * ss)  # Eq. (10)
+    dye = u * ct * ss + v * (sp * st * ss + cp * cs) + w * (cp * st * ss - sp * cs)  # Eq. (11)
+    dze = -u * st + v * sp * ct + w * cp * ct  # Eq. (12)
+    return dV, dal, dbe, dp, dq, dr, dth, dph, dps, dxe, dye, dze
+
+
+def _sixdof_rhs(x: np.ndarray, forces: np.ndarray, moments: np.ndarray, mass: float, ixx: float, iyy: float,
+                izz: float, ixz: float, g: float) -> np.ndarray:
+    """:func:`sixdof_point` on every row of ``x`` (n, 12); ``forces``, ``moments`` (n, 3) or one row (1, 3)."""
+    out = np.empty_like(x)
+    one = forces.shape[0] == 1
+    for i in range(x.shape[0]):
+        k = 0 if one else i
+        (out[i, 0], out[i, 1], out[i, 2], out[i, 3], out[i, 4], out[i, 5], out[i, 6], out[i, 7], out[i, 8],
+         out[i, 9], out[i, 10], out[i, 11]) = sixdof_point(
+            x[i, 0], x[i, 1], x[i, 2], x[i, 3], x[i, 4], x[i, 5], x[i, 6], x[i, 7], x[i, 8], forces[k, 0],
+            forces[k, 1], forces[k, 2], moments[k, 0], moments[k, 1], moments[k, 2], mass, ixx, iyy, izz, ixz, g)
     return out
 
 
-_rhs_compiled = maybe_njit(_sixdof_rhs)
+def _sixdof_columns(x: np.ndarray, forces: np.ndarray, moments: np.ndarray, *args: float) -> np.ndarray:
+    """:func:`sixdof_point` on the columns of ``x`` at once (the pure-numpy path: no Python loop over rows)."""
+    return np.stack(np.broadcast_arrays(*sixdof_point(*x[:, :9].T, *forces.T, *moments.T, *args)), axis=-1)
+
+
+_rhs_compiled = maybe_njit(_sixdof_rhs) if HAVE_NUMBA else _sixdof_columns
+"""The rows form: compiled, a loop over rows; without numba, the equations on numpy columns."""
 
 
 def sixdof_rhs(

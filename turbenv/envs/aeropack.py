@@ -5,7 +5,10 @@ argument checking and dispatch; the env evaluates the six models at every Runge-
 same compiled kernel (:func:`turbenv.aero.membership.evaluate`) from inside its own compiled code instead.
 The kernel's arguments of every model (standardisation, premise grid, rules, consequent coefficients) are
 packed into one float64 and one int64 array; :func:`model_output` slices them back out, contiguous, so the
-kernel runs with exactly the array types that :class:`FuzzyModel` itself uses.
+kernel runs with exactly the array types that :class:`FuzzyModel` itself uses. The plant calls the per-row
+forms, :func:`model_features` and :func:`model_varied`, into buffers it allocates once: no allocation per
+evaluation, and the rows that differ from a first one only in an input outside the premise (α̇_t, β̇_t, β)
+share its rule strengths.
 
 Layout: ``ints[HEADER * m : HEADER * (m + 1)]`` is the header of model m (order :data:`PACK_ORDER`): d (inputs),
 P (premise inputs), C (max MFs per premise input), R (rules), the membership kind, and the offsets of mean,
@@ -19,14 +22,15 @@ import numpy as np
 
 from turbenv.aero.aerodynamics import COEFFICIENTS, FuzzyAerodynamics
 from turbenv.aero.fuzzy import FuzzyModel
-from turbenv.aero.membership import evaluate
+from turbenv.aero.membership import evaluate, output_varied, row_features, row_output
 from turbenv.dynamics._jit import maybe_njit
 
 PACK_ORDER: tuple[str, ...] = ("CX", "CZ", "Cm", "CY", "Cl", "Cn")
 """Model order in the pack: the longitudinal models first (indices 0-2), then the lateral ones (3-5)."""
 CX, CZ, CM, CY, CL, CN = range(6)
-HEADER = 12
-_D, _P, _C, _R, _KIND, _O_MEAN, _O_SCALE, _O_CENT, _O_COEF, _O_PREM, _O_COUNT, _O_RULES = range(HEADER)
+N_MODELS = len(PACK_ORDER)
+HEADER = 13
+_D, _P, _C, _R, _KIND, _O_MEAN, _O_SCALE, _O_CENT, _O_COEF, _O_PREM, _O_COUNT, _O_RULES, _SHARED = range(HEADER)
 
 
 def _kernel_arguments(model: FuzzyModel) -> tuple:
@@ -39,6 +43,12 @@ def _kernel_arguments(model: FuzzyModel) -> tuple:
     if not model.fitted:
         raise ValueError("cannot pack an unfitted fuzzy model")
     return model._args
+
+
+def _same_features(a: FuzzyModel, b: FuzzyModel) -> bool:
+    """Whether two models give every input row the same standardised inputs and rule strengths (everything
+    but the consequent coefficients equal)."""
+    return all(np.array_equal(u, v) for u, v in zip(_kernel_arguments(a)[:-1], _kernel_arguments(b)[:-1], strict=True))
 
 
 def pack_models(aero: FuzzyAerodynamics) -> tuple[np.ndarray, np.ndarray]:
@@ -54,6 +64,7 @@ def pack_models(aero: FuzzyAerodynamics) -> tuple[np.ndarray, np.ndarray]:
         head = ints[0][HEADER * m : HEADER * (m + 1)]
         head[_D], head[_P], head[_C], head[_R] = mean.size, premise.size, centres.shape[1], rules.shape[0]
         head[_KIND] = kind
+        head[_SHARED] = m % 3 > 0 and _same_features(aero.models[PACK_ORDER[m - 1]], model)
         floats[0][m] = width
         for slot, arr in ((_O_MEAN, mean), (_O_SCALE, scale), (_O_CENT, centres), (_O_COEF, coef)):
             head[slot] = n_float
@@ -67,8 +78,8 @@ def pack_models(aero: FuzzyAerodynamics) -> tuple[np.ndarray, np.ndarray]:
 
 
 @maybe_njit
-def model_output(m: int, X: np.ndarray, floats: np.ndarray, ints: np.ndarray) -> np.ndarray:
-    """Output of packed model ``m`` at every row of ``X`` (raw inputs in the model's input order)."""
+def _unpack(m: int, floats: np.ndarray, ints: np.ndarray) -> tuple:
+    """The kernel arguments of packed model ``m`` (views of the buffers, no copies)."""
     h = ints[HEADER * m : HEADER * (m + 1)]
     d, p, c, r = h[_D], h[_P], h[_C], h[_R]
     mean = floats[h[_O_MEAN] : h[_O_MEAN] + d]
@@ -78,4 +89,57 @@ def model_output(m: int, X: np.ndarray, floats: np.ndarray, ints: np.ndarray) ->
     premise = ints[h[_O_PREM] : h[_O_PREM] + p]
     counts = ints[h[_O_COUNT] : h[_O_COUNT] + p]
     rules = ints[h[_O_RULES] : h[_O_RULES] + r * p].reshape((r, p))
-    return evaluate(X, mean, scale, premise, centres, counts, h[_KIND], floats[m], rules, coef)
+    return mean, scale, premise, centres, counts, h[_KIND], floats[m], rules, coef
+
+
+@maybe_njit
+def model_output(m: int, X: np.ndarray, floats: np.ndarray, ints: np.ndarray) -> np.ndarray:
+    """Output of packed model ``m`` at every row of ``X`` (raw inputs in the model's input order)."""
+    mean, scale, premise, centres, counts, kind, width, rules, coef = _unpack(m, floats, ints)
+    return evaluate(X, mean, scale, premise, centres, counts, kind, width, rules, coef)
+
+
+@maybe_njit
+def unpack_models(floats: np.ndarray, ints: np.ndarray) -> tuple:
+    """``(models, shared)``: the kernel arguments of the six packed models (views, :data:`PACK_ORDER`), and per
+    model whether it shares the standardised inputs and rule strengths of the model before it in its group
+    (longitudinal, lateral) -- the shipped models do: one premise grid on α for all three of a group. Unpacked
+    once per kernel call and handed down: unpacking costs more than evaluating a row."""
+    models = (_unpack(0, floats, ints), _unpack(1, floats, ints), _unpack(2, floats, ints),
+              _unpack(3, floats, ints), _unpack(4, floats, ints), _unpack(5, floats, ints))
+    shared = (ints[_SHARED] != 0, ints[HEADER + _SHARED] != 0, ints[2 * HEADER + _SHARED] != 0,
+              ints[3 * HEADER + _SHARED] != 0, ints[4 * HEADER + _SHARED] != 0, ints[5 * HEADER + _SHARED] != 0)
+    return models, shared
+
+
+@maybe_njit
+def model_rows(model: tuple, x: np.ndarray, shared: bool, ks: tuple[int, int, int],
+               values: tuple[float, float, float], n: int, work: np.ndarray, out: np.ndarray) -> None:
+    """One model at one raw input row ``x`` and at up to three rows varied from it, without allocating.
+
+    ``out[0]`` is the output at ``x``, ``out[1 + i]`` (i < n) the output with input ``ks[i]`` set to
+    ``values[i]`` (:func:`turbenv.aero.membership.output_varied`: rule strengths shared unless the input is a
+    premise input). ``model`` is one entry of :func:`unpack_models`; ``work`` rows 0-3 hold ``z1 = [1, z]``,
+    the strengths and their varied copies, rows 4.. the memberships (sizes: :func:`work_sizes`). With
+    ``shared``, rows 0-1 already hold the features of ``x`` (the previous model of the group evaluated it).
+    """
+    mean, scale, premise, centres, counts, kind, width, rules, coef = model
+    z1, phi, z1v, phiv, mu = work[0], work[1], work[2], work[3], work[4:]
+    if not shared:
+        row_features(x, mean, scale, premise, centres, counts, kind, width, rules, mu, z1, phi)
+    out[0] = row_output(z1, phi, coef)
+    for i in range(n):
+        out[1 + i] = output_varied(x, ks[i], values[i], mean, scale, premise, centres, counts, kind, width, rules,
+                                   coef, z1, phi, mu, z1v, phiv)
+
+
+@maybe_njit
+def work_sizes(ints: np.ndarray) -> tuple[int, int]:
+    """``(width, rows)`` of the work array of :func:`model_rows` for every packed model (width ≥ d + 1, rules,
+    MFs per input; 4 rows and one per premise input)."""
+    width, n_premise = 4, 1
+    for m in range(N_MODELS):
+        h = ints[HEADER * m : HEADER * (m + 1)]
+        width = max(width, h[_D] + 1, h[_R], h[_C])
+        n_premise = max(n_premise, h[_P])
+    return width, 4 + n_premise

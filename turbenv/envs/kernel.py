@@ -21,11 +21,13 @@ The implicit α̇ (Eqs. 20-22)
     2×2 linear system: without wind and lateral coupling it is the paper's α̇ = f₁/(1 - Z_α̇). Its determinant
     is floored at :data:`P_MIN_DEN` (the estimator's guard of 1 - Z_α̇). For models not affine in the rates the
     solution is the secant one.
-Many aircraft
-    :func:`plant_eval_rows` evaluates n independent aircraft (each its own state, time and wind table) in one
-    call, each fuzzy model and the 6-DOF right-hand side once on the rows of all of them; a row's arithmetic is
-    the single aircraft's, and :func:`plant_eval` is the call with one row. The time stepping built on it is
-    in :mod:`turbenv.envs.plant`.
+One aircraft per call, no allocation
+    :func:`plant_eval_into` evaluates one aircraft into a work array made once (:func:`workspace`): the fuzzy
+    models row by row into preallocated buffers (the rows of one evaluation share the rule strengths where
+    only α̇_t, β̇_t or β differ, none of which is a premise input of the shipped models) and the 6-DOF
+    equations as scalar arithmetic (:func:`turbenv.dynamics.eom.sixdof_point`). :func:`plant_eval` is the
+    call with its own buffers. The time stepping of one aircraft or many (each its own state, time and wind
+    table) is in :mod:`turbenv.envs.plant`.
 The integrating factor (Eqs. 21, 26)
     With ``damping`` the call also returns λ_α = f_α/(1 - Z_α̇) and λ_β = f_β/(1 - Y_β̇) (both ≤ 0), the
     derivatives by central differences of the models: the linear coefficients of the self-reference Lawson
@@ -46,9 +48,41 @@ import math
 
 import numpy as np
 
-from turbenv.dynamics._jit import maybe_njit
-from turbenv.dynamics.eom import _rhs_compiled
-from turbenv.envs.aeropack import CL, CM, CN, CX, CY, CZ, model_output
+from turbenv.dynamics._jit import HAVE_NUMBA, maybe_njit
+from turbenv.dynamics.eom import sixdof_point
+from turbenv.envs.aeropack import CL, CM, CN, CX, CY, CZ, model_rows, unpack_models, work_sizes
+
+if HAVE_NUMBA:
+    from numba import types
+    from numba.core import cgutils
+    from numba.core.extending import intrinsic
+
+    @intrinsic
+    def borrowed(typingctx, arr):  # a numba intrinsic: the typing context and the argument's type
+        """A view of the array ``arr`` without its reference count (compiled code only; see below)."""
+        if not isinstance(arr, types.Array):
+            return None
+
+        def codegen(context, builder, signature, args):
+            view = cgutils.create_struct_proxy(arr)(context, builder, value=args[0])
+            view.meminfo = cgutils.get_null_value(view.meminfo.type)
+            view.parent = cgutils.get_null_value(view.parent.type)
+            return view._getvalue()
+
+        return arr(arr), codegen
+else:  # pragma: no cover - the pure-numpy path
+
+    def borrowed(arr: np.ndarray) -> np.ndarray:
+        """The array itself (reference counts are numba's)."""
+        return arr
+
+
+BORROWING = """Numba counts the references of every array it passes, views and extracts from tuples, with an
+atomic increment and decrement each time; for the plant's small arrays those atomics were measured at three
+quarters of an evaluation's time (``perf``: ``lock incq`` / ``lock decq`` in ``NRT_incref`` / ``NRT_decref``).
+The compiled entry points therefore hand their array arguments down as :func:`borrowed` views, whose null
+reference count makes every count below them a no-op. Only arguments (and buffers of the caller) are borrowed,
+never arrays allocated in the borrowing function: arguments outlive the call."""
 
 # augmented state: 12 rigid-body states, then the actuators
 ELEV, AIL, DLC, SPOILER, THRUST = range(12, 17)
@@ -134,7 +168,7 @@ def _angle_rates(x: np.ndarray, dx: np.ndarray, ua: float, va: float, wa: float,
     return (ua * dw - wa * du) / uw2, (math.sqrt(va2) * dv - va * dva) / (math.sqrt(va2) * math.sqrt(uw2))
 
 
-# per-row air data of plant_eval_rows
+# air data of plant_eval_into
 (W_UP, W_DOT, DDX, DDY, DDZ, UA, VA, WA, V_AIR, ALPHA_T, BETA_T, RHO, QBAR, MACH) = range(14)
 N_AIR = 14
 
@@ -158,46 +192,58 @@ def _air_data(t: float, x: np.ndarray, prm: np.ndarray, wind: np.ndarray, wind_t
     air[RHO], air[QBAR], air[MACH] = rho, 0.5 * rho * v_air * v_air, v_air / sound
 
 
-@maybe_njit
-def _coefficients(air: np.ndarray, x: np.ndarray, prm: np.ndarray, floats: np.ndarray, ints: np.ndarray,
-                  lateral: bool, damping: bool) -> np.ndarray:
-    """C_X, C_Y, C_Z, C_l, C_m, C_n (columns) of every aircraft at the rows the solve and λ need.
+# rows of the work array (see workspace): the model inputs and outputs, the air data, the coefficient rows, the
+# forces and moments and the rigid-body rates of the rate rows; the integrator's stages, derivative, start, stage
+# points and a spare derivative (turbenv.envs.plant); then model_rows' work rows
+WK_LON, WK_LAT, WK_OUT, WK_AIR, WK_COEF, WK_FORCE, WK_RIG = 0, 1, 2, 3, 4, 11, 14
+WK_STAGES, WK_F, WK_START, WK_POINT, WK_NEXT, WK_DX, WK_MODEL = 17, 21, 22, 23, 24, 25, 26
 
-    Aircraft i owns rows ``i m .. i m + m - 1`` (m = 7 with ``damping``, else 3). Row 0: α̇_t = β̇_t = 0; row 1:
-    α̇_t = h; row 2: β̇_t = h; with ``damping`` rows 3, 4: α_t ± δ and rows 5, 6: β_t ± δ (rates 0). Without
-    ``lateral`` the lateral columns stay 0 and the lateral rows are copies. Each model is evaluated once on
-    the rows of all aircraft.
+
+@maybe_njit
+def workspace(ints: np.ndarray) -> np.ndarray:
+    """The work array of :func:`plant_eval_into` and the plant's stepping for the packed models ``ints``
+    (allocate once per caller, reuse)."""
+    width, rows = work_sizes(ints)
+    return np.zeros((WK_MODEL + rows, max(width, N_AUG, N_AIR)))
+
+
+@maybe_njit
+def _coefficients(air: np.ndarray, x: np.ndarray, prm: np.ndarray, models: tuple, shared: tuple, lateral: bool,
+                  damping: bool, work: np.ndarray, coef: np.ndarray) -> None:
+    """C_X, C_Y, C_Z, C_l, C_m, C_n (columns of ``coef``) at the rows the solve and λ need.
+
+    Row 0: α̇_t = β̇_t = 0; row 1: α̇_t = h; row 2: β̇_t = h; with ``damping`` rows 3, 4: C_X, C_Z at α_t ± δ and
+    rows 5, 6: C_Y at β_t ± δ (rates 0; the other entries of these rows are not used and not computed). Without
+    ``lateral`` the lateral columns are 0. Each model is evaluated at row 0 and the other rows varied from it
+    (:func:`~turbenv.envs.aeropack.model_rows`); β̇_t is not an input of the longitudinal models, so their row
+    2 is row 0.
     """
     hd, dd = prm[P_RATE_STEP], prm[P_DIFF_STEP]
-    m = 7 if damping else 3
-    lon = np.empty((x.shape[0] * m, 9))  # alpha alpha_dot q k1 beta elev mach p qbar
-    for j in range(x.shape[0]):
-        for i in range(j * m, j * m + m):
-            lon[i, 0], lon[i, 1], lon[i, 2], lon[i, 3] = air[j, ALPHA_T], 0.0, x[j, 4], prm[P_K1]
-            lon[i, 4], lon[i, 5], lon[i, 6] = air[j, BETA_T], x[j, ELEV], air[j, MACH]
-            lon[i, 7], lon[i, 8] = x[j, 3], air[j, QBAR]
-        lon[j * m + 1, 1] = hd
-        if damping:
-            lon[j * m + 3, 0] += dd
-            lon[j * m + 4, 0] -= dd
-            lon[j * m + 5, 4] += dd
-            lon[j * m + 6, 4] -= dd
-    out = np.zeros((lon.shape[0], 6))
-    out[:, 0] = model_output(CX, lon, floats, ints)
-    out[:, 2] = model_output(CZ, lon, floats, ints)
-    out[:, 4] = model_output(CM, lon, floats, ints)
-    if lateral:
-        lat = np.empty((lon.shape[0], 11))  # alpha beta phi p r k2 ail rud mach alpha_dot beta_dot
-        for j in range(x.shape[0]):
-            for i in range(j * m, j * m + m):
-                lat[i, 0], lat[i, 1], lat[i, 2], lat[i, 3] = lon[i, 0], lon[i, 4], x[j, 7], x[j, 3]
-                lat[i, 4], lat[i, 5], lat[i, 6], lat[i, 7] = x[j, 5], prm[P_K2], x[j, AIL], prm[P_RUDDER]
-                lat[i, 8], lat[i, 9], lat[i, 10] = air[j, MACH], lon[i, 1], 0.0
-            lat[j * m + 2, 10] = hd
-        out[:, 1] = model_output(CY, lat, floats, ints)
-        out[:, 3] = model_output(CL, lat, floats, ints)
-        out[:, 5] = model_output(CN, lat, floats, ints)
-    return out
+    out, scratch = work[WK_OUT], work[WK_MODEL:]
+    lon = work[WK_LON, :9]  # alpha alpha_dot q k1 beta elev mach p qbar
+    lon[0], lon[1], lon[2], lon[3] = air[ALPHA_T], 0.0, x[4], prm[P_K1]
+    lon[4], lon[5], lon[6], lon[7], lon[8] = air[BETA_T], x[ELEV], air[MACH], x[3], air[QBAR]
+    for col, m in ((0, CX), (2, CZ), (4, CM)):
+        n = 3 if damping and m != CM else 1
+        model_rows(models[m], lon, shared[m], (1, 0, 0), (hd, lon[0] + dd, lon[0] - dd), n, scratch, out)
+        coef[0, col], coef[1, col], coef[2, col] = out[0], out[1], out[0]
+        if n == 3:
+            coef[3, col], coef[4, col] = out[2], out[3]
+    if not lateral:
+        for r in range(3):
+            coef[r, 1] = coef[r, 3] = coef[r, 5] = 0.0
+        return
+    lat = work[WK_LAT, :11]  # alpha beta phi p r k2 ail rud mach alpha_dot beta_dot
+    lat[0], lat[1], lat[2], lat[3], lat[4], lat[5] = air[ALPHA_T], air[BETA_T], x[7], x[3], x[5], prm[P_K2]
+    lat[6], lat[7], lat[8], lat[9], lat[10] = x[AIL], prm[P_RUDDER], air[MACH], 0.0, 0.0
+    for col, m in ((1, CY), (3, CL), (5, CN)):
+        n = 3 if damping and m == CY else 2
+        model_rows(models[m], lat, shared[m], (9, 10, 1), (hd, hd, lat[1] + dd), n, scratch, out)
+        coef[0, col], coef[1, col], coef[2, col] = out[0], out[1], out[2]
+        if n == 3:
+            coef[5, col] = out[3]
+            model_rows(models[m], lat, True, (1, 0, 0), (lat[1] - dd, 0.0, 0.0), 1, scratch, out)
+            coef[6, col] = out[1]
 
 
 @maybe_njit
@@ -251,63 +297,56 @@ def _finish(x: np.ndarray, cmd: np.ndarray, air: np.ndarray, coef: np.ndarray, f
 
 
 @maybe_njit
-def plant_eval_rows(t: np.ndarray, x: np.ndarray, cmd: np.ndarray, prm: np.ndarray, winds: np.ndarray,
-                    pieces: np.ndarray, wind_t0: float, wind_dt: float, atm: np.ndarray, floats: np.ndarray,
-                    ints: np.ndarray, damping: bool, aux: np.ndarray) -> np.ndarray:
-    """Time derivatives ``(n, 17)`` of the augmented states ``x`` (n, 17) under commands ``cmd`` (n, 5).
+def plant_eval_into(t: float, x: np.ndarray, cmd: np.ndarray, prm: np.ndarray, wind: np.ndarray, wind_t0: float,
+                    wind_dt: float, atm: np.ndarray, models: tuple, shared: tuple, damping: bool,
+                    work: np.ndarray, dx: np.ndarray, aux: np.ndarray) -> None:
+    """dx/dt (17,) of one aircraft's augmented state ``x`` under commands ``cmd`` (5,) into ``dx``, its aux outputs
+    (:data:`AUX_NAMES`; λ only with ``damping``) into ``aux``, in the wind of cubic pieces ``wind``.
 
-    Aircraft i is at time ``t[i]`` in the wind of cubic pieces ``winds[i, :pieces[i]]``; its aux outputs are
-    written into ``aux[i]`` (:data:`AUX_NAMES` order; λ only with ``damping``). The aircraft are independent:
-    the rows are evaluated together so that each fuzzy model and the 6-DOF right-hand side run once on all of
-    them (their per-call costs shared); every row's arithmetic is that of a single aircraft.
+    Allocation-free: ``models, shared`` are :func:`~turbenv.envs.aeropack.unpack_models`'s, ``work`` is
+    :func:`workspace`'s array. The 6-DOF right-hand side is
+    :func:`turbenv.dynamics.eom.sixdof_point`, at the rate rows (α̇_t = β̇_t = 0; α̇_t = h; β̇_t = h with the
+    lateral models). Raises ZeroDivisionError at a zero airspeed.
     """
     lateral = prm[P_LATERAL] != 0.0
-    n = x.shape[0]
-    air = np.empty((n, N_AIR))
-    for j in range(n):
-        _air_data(t[j], x[j], prm, winds[j, :pieces[j]], wind_t0, wind_dt, atm, air[j])
-    coef = _coefficients(air, x, prm, floats, ints, lateral, damping)
-    m = 7 if damping else 3
-    n_rate = 3 if lateral else 2  # without lateral models, β̇_t = h changes no force
-    xs = np.empty((n * n_rate, 12))
-    forces = np.empty((n * n_rate, 3))
-    moments = np.empty((n * n_rate, 3))
-    for j in range(n):
-        alpha_t = air[j, ALPHA_T]
-        qs = air[j, QBAR] * prm[P_S]
-        dcl = prm[P_DLC_CL] * x[j, DLC] - prm[P_SPOILER_CL] * x[j, SPOILER]
-        dcd = prm[P_DLC_CD] * abs(x[j, DLC]) + prm[P_SPOILER_CD] * x[j, SPOILER]
-        dcx = dcl * math.sin(alpha_t) - dcd * math.cos(alpha_t)
-        dcz = -dcl * math.cos(alpha_t) - dcd * math.sin(alpha_t)
-        for r in range(n_rate):
-            i, c = j * n_rate + r, coef[j * m + r]
-            xs[i] = x[j, :12]
-            forces[i, 0] = (c[0] + dcx) * qs + x[j, THRUST]
-            forces[i, 1] = c[1] * qs
-            forces[i, 2] = (c[2] + dcz) * qs
-            moments[i, 0] = c[3] * qs * prm[P_B]
-            moments[i, 1] = c[4] * qs * prm[P_C]
-            moments[i, 2] = c[5] * qs * prm[P_B]
-    rig = _rhs_compiled(xs, forces, moments, prm[P_MASS], prm[P_IXX], prm[P_IYY], prm[P_IZZ], prm[P_IXZ], prm[P_G])
-    dx = np.empty((n, N_AUG))
-    for j in range(n):
-        rows = slice(j * n_rate, (j + 1) * n_rate)
-        _finish(x[j], cmd[j], air[j], coef[j * m:(j + 1) * m], forces[rows], rig[rows], prm, lateral, damping,
-                dx[j], aux[j])
-    return dx
+    air, coef, frc, rig = work[WK_AIR], work[WK_COEF:WK_FORCE], work[WK_FORCE:WK_RIG], work[WK_RIG:WK_MODEL]
+    _air_data(t, x, prm, wind, wind_t0, wind_dt, atm, air)
+    _coefficients(air, x, prm, models, shared, lateral, damping, work, coef)
+    alpha_t = air[ALPHA_T]
+    qs = air[QBAR] * prm[P_S]
+    dcl = prm[P_DLC_CL] * x[DLC] - prm[P_SPOILER_CL] * x[SPOILER]
+    dcd = prm[P_DLC_CD] * abs(x[DLC]) + prm[P_SPOILER_CD] * x[SPOILER]
+    dcx = dcl * math.sin(alpha_t) - dcd * math.cos(alpha_t)
+    dcz = -dcl * math.cos(alpha_t) - dcd * math.sin(alpha_t)
+    for r in range(3 if lateral else 2):  # without lateral models, β̇_t = h changes no force
+        c, f = coef[r], frc[r]
+        f[0] = (c[0] + dcx) * qs + x[THRUST]
+        f[1] = c[1] * qs
+        f[2] = (c[2] + dcz) * qs
+        f[3] = c[3] * qs * prm[P_B]
+        f[4] = c[4] * qs * prm[P_C]
+        f[5] = c[5] * qs * prm[P_B]
+        g = rig[r]
+        g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], g[8], g[9], g[10], g[11] = sixdof_point(
+            x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], f[0], f[1], f[2], f[3], f[4], f[5], prm[P_MASS],
+            prm[P_IXX], prm[P_IYY], prm[P_IZZ], prm[P_IXZ], prm[P_G])
+    _finish(x, cmd, air, coef, frc, rig, prm, lateral, damping, dx, aux)
 
 
 @maybe_njit
 def plant_eval(t: float, x: np.ndarray, cmd: np.ndarray, prm: np.ndarray, wind: np.ndarray, wind_t0: float,
                wind_dt: float, atm: np.ndarray, floats: np.ndarray, ints: np.ndarray, damping: bool,
-               aux: np.ndarray) -> np.ndarray:
-    """Time derivative (17,) of one aircraft's augmented state ``x`` (contiguous) under commands ``cmd`` (5,).
+               work: np.ndarray, aux: np.ndarray) -> np.ndarray:
+    """Time derivative (17,) of one aircraft's augmented state ``x`` under commands ``cmd`` (5,).
 
-    :func:`plant_eval_rows` of one row; the aux outputs are written into ``aux`` (length :data:`N_AUX`).
+    :func:`plant_eval_into` on the packed models, with the caller's :func:`workspace` ``work``; the aux outputs
+    are written into ``aux`` (length :data:`N_AUX`).
     """
-    return plant_eval_rows(np.full(1, t), x.reshape((1, N_AUG)), cmd.reshape((1, N_ACT)), prm,
-                           wind.reshape((1, wind.shape[0], 4)), np.full(1, wind.shape[0]), wind_t0, wind_dt, atm,
-                           floats, ints, damping, aux.reshape((1, N_AUX)))[0]
+    dx = np.empty(N_AUG)
+    models, shared = unpack_models(borrowed(floats), borrowed(ints))
+    plant_eval_into(t, borrowed(x), borrowed(cmd), borrowed(prm), borrowed(wind), wind_t0, wind_dt, borrowed(atm),
+                    models, shared, damping, borrowed(work), borrowed(dx), borrowed(aux))
+    return dx
 
 
 @maybe_njit

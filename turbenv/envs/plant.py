@@ -1,9 +1,10 @@
 """The env's aircraft plant: fuzzy-model aerodynamics, thrust, actuators, integrated by the Lawson RK4.
 
-The right-hand side is :func:`turbenv.envs.kernel.plant_eval` (the equations are in its module docstring). This
-module holds the parameters and does the time stepping: the Lawson RK4 of
+The right-hand side is :func:`turbenv.envs.kernel.plant_eval_into` (the equations are in its module docstring).
+This module holds the parameters and does the time stepping: the Lawson RK4 of
 :func:`turbenv.dynamics.integrators.lawson_rk4_stage` compiled together with the right-hand side
-(:func:`plant_advance_rows`, for one aircraft or many), in the self-reference form only (no relaxation toward recorded
+(:func:`plant_advance`, one aircraft, allocation-free apart from its stage buffers; :func:`plant_step` a decision
+step, :func:`plant_step_rows` many aircraft in turn), in the self-reference form only (no relaxation toward recorded
 data in closed loop), with λ_α and λ_β (Eqs. 21, 26, from the models' derivatives) evaluated at the start
 of each call of :meth:`AircraftPlant.advance` and held over its substeps. The controls are held over the call
 (zero-order hold). The thrust is a lagged state whose target is a command like the others: the env sets it
@@ -28,84 +29,91 @@ from turbenv.dynamics._jit import maybe_njit
 from turbenv.dynamics.eom import G0
 from turbenv.dynamics.integrators import STAGE_TIMES, lawson_rk4_stage
 from turbenv.envs import kernel as K
-from turbenv.envs.aeropack import pack_models
+from turbenv.envs.aeropack import pack_models, unpack_models
 from turbenv.envs.scenario import WindTrack
 
 _STAGE_TIMES = np.array(STAGE_TIMES)  # a global array is a compile-time constant to numba
 
 
 @maybe_njit
-def plant_advance_rows(t: np.ndarray, x: np.ndarray, cmd: np.ndarray, lam: np.ndarray, h: float, substeps: int,
-                       prm: np.ndarray, winds: np.ndarray, pieces: np.ndarray, wind_t0: float, wind_dt: float,
-                       atm: np.ndarray, floats: np.ndarray, ints: np.ndarray, aux: np.ndarray) -> np.ndarray:
-    """The states ``(n, 17)`` after ``substeps`` Lawson-RK4 steps of ``h`` of n aircraft, commands held.
-
-    Aircraft i starts from ``x[i]`` at ``t[i]`` (substep k at ``t[i] + k h``) in the wind
-    ``winds[i, :pieces[i]]``, with the linear coefficients ``lam[i]`` (17,) held over the call, in the self
-    reference (the step's starting point is the state: the ODE is unchanged). ``aux`` (n, 15) is scratch.
-    Raises ZeroDivisionError where :func:`turbenv.envs.kernel.plant_eval_rows` does.
-    """
-    n = x.shape[0]
-    size = n * K.N_AUG
-    lam_flat = np.ascontiguousarray(lam).reshape(size)
-    k = np.empty((4, size))
-    x = np.ascontiguousarray(x).copy()
+def _advance(t: float, x: np.ndarray, cmd: np.ndarray, lam: np.ndarray, h: float, substeps: int, prm: np.ndarray,
+             wind: np.ndarray, wind_t0: float, wind_dt: float, atm: np.ndarray, models: tuple, shared: tuple,
+             work: np.ndarray, aux: np.ndarray, out: np.ndarray) -> None:
+    """:func:`plant_advance` on unpacked models (:func:`turbenv.envs.aeropack.unpack_models`), its stage buffers
+    in ``work``."""
+    k, f, start = work[K.WK_STAGES:K.WK_F, :K.N_AUG], work[K.WK_F, :K.N_AUG], work[K.WK_START, :K.N_AUG]
+    point, nxt = work[K.WK_POINT, :K.N_AUG], work[K.WK_NEXT, :K.N_AUG]
+    point[:] = x
     for j in range(substeps):
         ts = t + j * h
-        start = x.reshape(size)
-        point = x
+        start[:] = point
         for stage in range(4):
             tt = ts + _STAGE_TIMES[stage] * h if stage else ts
-            f = K.plant_eval_rows(tt, point, cmd, prm, winds, pieces, wind_t0, wind_dt, atm, floats, ints, False,
-                                  aux)
-            nxt = np.empty((n, K.N_AUG))
-            lawson_rk4_stage(stage, h, lam_flat, start, start, point.reshape(size), f.reshape(size), k,
-                             nxt.reshape(size))
-            point = nxt
-        x = point
-    return x
+            K.plant_eval_into(tt, point, cmd, prm, wind, wind_t0, wind_dt, atm, models, shared, False, work, f,
+                              aux)
+            lawson_rk4_stage(stage, h, lam, start, start, point, f, k, nxt)
+            point, nxt = nxt, point
+    out[:] = point
+
+
+@maybe_njit
+def plant_advance(t: float, x: np.ndarray, cmd: np.ndarray, lam: np.ndarray, h: float, substeps: int,
+                  prm: np.ndarray, wind: np.ndarray, wind_t0: float, wind_dt: float, atm: np.ndarray,
+                  floats: np.ndarray, ints: np.ndarray, work: np.ndarray, aux: np.ndarray, out: np.ndarray) -> None:
+    """The state (17,) of one aircraft after ``substeps`` Lawson-RK4 steps of ``h`` from ``x`` at ``t``, into ``out``.
+
+    Substep k starts at ``t + k h``; the commands ``cmd`` and the linear coefficients ``lam`` (17,) are held over
+    the call, in the self reference (the step's starting point is the state: the ODE is unchanged). ``work``
+    (:func:`~turbenv.envs.kernel.workspace`) and ``aux`` (15,) are scratch. Raises ZeroDivisionError where
+    :func:`turbenv.envs.kernel.plant_eval_into` does. The arrays are handed down borrowed
+    (:data:`turbenv.envs.kernel.BORROWING`).
+    """
+    b = K.borrowed
+    models, shared = unpack_models(b(floats), b(ints))
+    _advance(t, b(x), b(cmd), b(lam), h, substeps, b(prm), b(wind), wind_t0, wind_dt, b(atm), models, shared,
+             b(work), b(aux), b(out))
+
+
+@maybe_njit
+def plant_step(t: float, t_end: float, x: np.ndarray, cmd: np.ndarray, lam: np.ndarray, h: float, substeps: int,
+               prm: np.ndarray, wind: np.ndarray, wind_t0: float, wind_dt: float, atm: np.ndarray, models: tuple,
+               shared: tuple, work: np.ndarray, x_out: np.ndarray, aux: np.ndarray) -> bool:
+    """One decision step of one aircraft: :func:`plant_advance` into ``x_out``, then the evaluation with damping
+    at ``t_end`` into ``aux`` (what the env observes, and the next step's λ).
+
+    Returns whether the step succeeded: False where an evaluation raised (a zero airspeed; ``x_out`` is then
+    not defined) or the state or aux is no longer finite (the env's "non-finite state").
+    """
+    try:
+        _advance(t, x, cmd, lam, h, substeps, prm, wind, wind_t0, wind_dt, atm, models, shared, work, aux, x_out)
+    except Exception:  # numba raises ZeroDivisionError; any failure ends that aircraft's episode alike
+        return False
+    if not np.all(np.isfinite(x_out)):
+        return False
+    try:
+        K.plant_eval_into(t_end, x_out, cmd, prm, wind, wind_t0, wind_dt, atm, models, shared, True, work,
+                          work[K.WK_DX, :K.N_AUG], aux)
+    except Exception:
+        return False
+    return bool(np.all(np.isfinite(aux)))
 
 
 @maybe_njit
 def plant_step_rows(t: np.ndarray, t_end: np.ndarray, x: np.ndarray, cmd: np.ndarray, lam: np.ndarray, h: float,
                     substeps: int, prm: np.ndarray, winds: np.ndarray, pieces: np.ndarray, wind_t0: float,
-                    wind_dt: float, atm: np.ndarray, floats: np.ndarray, ints: np.ndarray,
-                    aux: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """One decision step of n aircraft: :func:`plant_advance_rows`, then the evaluation with damping at ``t_end``
-    into ``aux`` (what the env observes, and the next step's λ).
-
-    Returns the new states and, per aircraft, whether its step succeeded: False where an evaluation raised (a
-    zero airspeed; the failing rows are found by stepping the rows one by one) or the state or aux is no
-    longer finite (the env's "non-finite state"). A row that raised keeps its state.
-    """
-    n = x.shape[0]
-    ok = np.ones(n, dtype=np.bool_)
-    try:
-        x_new = plant_advance_rows(t, x, cmd, lam, h, substeps, prm, winds, pieces, wind_t0, wind_dt, atm, floats,
-                                   ints, aux)
-    except Exception:  # numba raises ZeroDivisionError; any failure ends that aircraft's episode alike
-        x_new = np.ascontiguousarray(x).copy()
-        for i in range(n):
-            try:
-                x_new[i] = plant_advance_rows(t[i:i + 1], x[i:i + 1], cmd[i:i + 1], lam[i:i + 1], h, substeps, prm,
-                                              winds[i:i + 1], pieces[i:i + 1], wind_t0, wind_dt, atm, floats, ints,
-                                              aux[i:i + 1])[0]
-            except Exception:
-                ok[i] = False
-    for i in range(n):
-        ok[i] = ok[i] and np.all(np.isfinite(x_new[i]))
-    try:
-        K.plant_eval_rows(t_end, x_new, cmd, prm, winds, pieces, wind_t0, wind_dt, atm, floats, ints, True, aux)
-    except Exception:
-        for i in range(n):
-            try:
-                K.plant_eval_rows(t_end[i:i + 1], x_new[i:i + 1], cmd[i:i + 1], prm, winds[i:i + 1],
-                                  pieces[i:i + 1], wind_t0, wind_dt, atm, floats, ints, True, aux[i:i + 1])
-            except Exception:
-                ok[i] = False
-    for i in range(n):
-        ok[i] = ok[i] and np.all(np.isfinite(aux[i]))
-    return x_new, ok
+                    wind_dt: float, atm: np.ndarray, floats: np.ndarray, ints: np.ndarray, work: np.ndarray,
+                    x_out: np.ndarray, aux: np.ndarray, ok: np.ndarray) -> None:
+    """:func:`plant_step` of n aircraft in turn: aircraft i from ``x[i]`` (n, 17) at ``t[i]`` to ``t_end[i]`` in the
+    wind ``winds[i, :pieces[i]]`` with ``cmd[i]``, ``lam[i]``; results into ``x_out[i]``, ``aux[i]``, ``ok[i]``.
+    ``work`` is a :func:`~turbenv.envs.kernel.workspace`; the arrays are handed down borrowed
+    (:data:`turbenv.envs.kernel.BORROWING`)."""
+    b = K.borrowed
+    models, shared = unpack_models(b(floats), b(ints))
+    t, t_end, x, cmd, lam, prm, winds, atm = b(t), b(t_end), b(x), b(cmd), b(lam), b(prm), b(winds), b(atm)
+    work, x_out, aux = b(work), b(x_out), b(aux)
+    for i in range(x.shape[0]):
+        ok[i] = plant_step(t[i], t_end[i], x[i], cmd[i], lam[i], h, substeps, prm, winds[i, :pieces[i]], wind_t0,
+                           wind_dt, atm, models, shared, work, x_out[i], aux[i])
 
 
 STATE_NAMES: tuple[str, ...] = (
@@ -197,6 +205,7 @@ class AircraftPlant:
         self.prm = prm
         self._lam = np.zeros(K.N_AUG)
         self._scratch = np.empty(K.N_AUX)
+        self._work = K.workspace(self.ints)
 
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, t: float, x: np.ndarray, cmd: np.ndarray, wind: WindTrack,
@@ -204,7 +213,7 @@ class AircraftPlant:
         """``(dx/dt, aux)`` at ``t``; ``cmd`` the five actuator commands (thrust as its target, N)."""
         aux = np.empty(K.N_AUX)
         dx = K.plant_eval(float(t), np.ascontiguousarray(x, dtype=np.float64), cmd, self.prm, wind.table, wind.t0,
-                          wind.dt, self.atm, self.floats, self.ints, damping, aux)
+                          wind.dt, self.atm, self.floats, self.ints, damping, self._work, aux)
         return dx, aux
 
     def rhs(self, t: float, x: np.ndarray, cmd: np.ndarray, wind: WindTrack) -> np.ndarray:
@@ -225,15 +234,15 @@ class AircraftPlant:
                 lam: tuple[float, float]) -> np.ndarray:
         """Integrate ``substeps`` Lawson-RK4 steps of ``h`` with λ_α, λ_β = ``lam`` (self reference).
 
-        Compiled (:func:`plant_advance_rows` with one row); raises ZeroDivisionError at a zero airspeed.
+        Compiled (:func:`plant_advance`); raises ZeroDivisionError at a zero airspeed.
         """
         lam_vec = self._lam
         lam_vec[1], lam_vec[2] = lam
-        table = wind.table
-        return plant_advance_rows(np.full(1, float(t)), np.ascontiguousarray(x, dtype=np.float64)[None],
-                                  cmd[None], lam_vec[None], float(h), int(substeps), self.prm, table[None],
-                                  np.full(1, table.shape[0]), wind.t0, wind.dt, self.atm, self.floats, self.ints,
-                                  self._scratch[None])[0]
+        out = np.empty(K.N_AUG)
+        plant_advance(float(t), np.ascontiguousarray(x, dtype=np.float64), cmd, lam_vec, float(h), int(substeps),
+                      self.prm, wind.table, wind.t0, wind.dt, self.atm, self.floats, self.ints, self._work,
+                      self._scratch, out)
+        return out
 
     def aux_dict(self, aux: np.ndarray) -> dict[str, float]:
         """The aux vector as a name -> value mapping."""

@@ -6,9 +6,8 @@ same arguments, and produces what N such envs made with ``gymnasium.make`` (and 
 ``max_episode_steps``) and seeded ``seed, seed + 1, ...`` produce under next-step autoreset, from the same code:
 
 * the physics is :func:`turbenv.envs.plant.plant_step_rows` (the single env's compiled substeps and its
-  evaluation at the step's end, on many rows at once: each fuzzy model and the 6-DOF right-hand side run once
-  per stage on a whole chunk of aircraft), over chunks of aircraft in a numba ``prange`` loop (one thread per
-  core);
+  evaluation at the step's end, aircraft by aircraft with one work array per chunk), over chunks of aircraft
+  in a numba ``prange`` loop (one thread per core);
 * episodes are drawn by the single env's :meth:`~TurbulencePlungeEnv.draw_episode` from each env's own
   ``np_random`` (wind file, start time, scale, sign, turbulence, gusts: the wind replay of each env is its own),
   the start is evaluated by its plant;
@@ -82,10 +81,9 @@ def step_batch(t: np.ndarray, dt: float, x: np.ndarray, cmd: np.ndarray, lam: np
     n = x.shape[0]
     for c in prange((n + chunk - 1) // chunk):
         a, b = c * chunk, min((c + 1) * chunk, n)
-        x_new, ok_c = plant_step_rows(t[a:b], t[a:b] + dt, x[a:b], cmd[a:b], lam[a:b], h, substeps, prm,
-                                      tables[a:b], pieces[a:b], 0.0, wind_dt, atm, floats, ints, aux_out[a:b])
-        x_out[a:b] = x_new
-        ok[a:b] = ok_c
+        plant_step_rows(t[a:b], t[a:b] + dt, x[a:b], cmd[a:b], lam[a:b], h, substeps, prm, tables[a:b],
+                        pieces[a:b], 0.0, wind_dt, atm, floats, ints, K.workspace(ints), x_out[a:b], aux_out[a:b],
+                        ok[a:b])
 
 
 @_parallel
@@ -205,8 +203,8 @@ class TurbulencePlungeVectorEnv(VectorEnv):
         arguments = (env.h, env.substeps, plant.prm, self._tables, self._pieces)
         if chunk >= n:  # one chunk: no parallel region (its thread start and barrier cost more than they give)
             with np.errstate(all="ignore"):  # the pure-numpy path (numba disabled) warns where a row fails
-                x_new, ok = plant_step_rows(t, t + env.dt, self._x, self._cmd, lam, *arguments, 0.0,
-                                            env.wind_dt, plant.atm, plant.floats, plant.ints, aux_new)
+                plant_step_rows(t, t + env.dt, self._x, self._cmd, lam, *arguments, 0.0, env.wind_dt, plant.atm,
+                                plant.floats, plant.ints, plant._work, x_new, aux_new, ok)
         else:
             with self._threads(), np.errstate(all="ignore"):  # all rows are stepped; resetting envs' dropped
                 step_batch(t, env.dt, self._x, self._cmd, lam, *arguments, env.wind_dt, plant.atm, plant.floats,
@@ -228,8 +226,8 @@ class TurbulencePlungeVectorEnv(VectorEnv):
 
     # ------------------------------------------------------------------ internals
     def _chunk(self) -> int:
-        """Aircraft per call of the step kernel: all of them split over the threads, at most 64 per call (the
-        per-call costs are shared by then, and smaller chunks balance the threads)."""
+        """Aircraft per call of the step kernel: all of them split over the threads, at most 64 per call (smaller
+        chunks balance the threads; a chunk allocates its work array once)."""
         threads = self.num_threads or (numba.get_num_threads() if HAVE_NUMBA else 1)
         return max(1, min(64, -(-self.num_envs // threads)))
 
