@@ -93,6 +93,23 @@ def test_unknown_keys_warn_once_and_are_kept(tmp_path: Path) -> None:
     assert aircraft_to_dict(aircraft) == content
 
 
+@pytest.mark.parametrize(
+    ("key", "value", "which"),
+    [("inertia_kgm2.ixx", 8e6, "iyy + izz < ixx"), ("inertia_kgm2.izz", 4.5e6, "ixx + iyy < izz"),
+     ("inertia_kgm2.iyy", 5.5e6, "izz + ixx < iyy")],
+)
+def test_triangle_inequality_warns_and_keeps_the_inertias(tmp_path: Path, key: str, value: float, which: str) -> None:
+    """Unphysical for a rigid body, but trusted flight models carry such inertias (JSBSim's 787-8, MD11)."""
+    path = _write(tmp_path, _edited(key, value))
+    with pytest.warns(TurbenvWarning) as record:
+        aircraft = load_aircraft(path)
+    assert [str(w.message) for w in record] == [
+        f"{path}: column 'inertia_kgm2': {which} violates the triangle inequality of a rigid body; used as given "
+        "(check the file)"
+    ]
+    assert getattr(aircraft, key.split(".")[1]) == value
+
+
 def test_thrust_point(tmp_path: Path) -> None:
     assert load_aircraft(_write(tmp_path, CONTRACT)).thrust_point_m is None
     path = _write(tmp_path, _edited("engines.thrust_point_body_m", [1.8, 0.0, 0.125]))
@@ -142,21 +159,6 @@ INVALID: list[tuple[str, Any, str]] = [
     ("engines.count", 2.0, "column 'engines.count': must be a whole number (got 2.0)"),
     ("engines.max_thrust_n", ..., "column 'engines.max_thrust_n': required key is missing"),
     ("name", 5, "column 'name': must be a string (got 5)"),
-    (
-        "inertia_kgm2.ixx",
-        8e6,
-        "column 'inertia_kgm2': iyy + izz < ixx: violates the triangle inequality (a physical bound of any rigid body)",
-    ),
-    (
-        "inertia_kgm2.izz",
-        4.5e6,
-        "column 'inertia_kgm2': ixx + iyy < izz: violates the triangle inequality (a physical bound of any rigid body)",
-    ),
-    (
-        "inertia_kgm2.iyy",
-        5.5e6,
-        "column 'inertia_kgm2': izz + ixx < iyy: violates the triangle inequality (a physical bound of any rigid body)",
-    ),
     ("inertia_kgm2.ixz", 2e6, "column 'inertia_kgm2.ixz': ixz^2 must be less than ixx*izz (a physical bound)"),
     (
         "engines.thrust_point_body_m",

@@ -5,9 +5,10 @@ nested keys: ``inertia_kgm2.ixx``); a JSON syntax error also names the line. Key
 are kept in :attr:`Aircraft.extra` (nested ones under their dotted name) and reported in one
 :class:`~turbenv.errors.TurbenvWarning`.
 
-Beyond positivity, the inertias must satisfy the bounds every rigid body obeys in any orthogonal axes:
-the triangle inequalities ``ixx + iyy >= izz`` (and cyclically), since e.g. ``ixx + iyy - izz = 2 sum(m z^2)``,
-and ``ixz^2 < ixx izz`` (Cauchy-Schwarz on ``ixz = sum(m x z)``).
+Beyond positivity, the inertias must make a positive-definite tensor, ``ixz^2 < ixx izz`` (Cauchy-Schwarz on
+``ixz = sum(m x z)``): an error otherwise. The triangle inequalities ``ixx + iyy >= izz`` (and cyclically) that
+every rigid body obeys, since e.g. ``ixx + iyy - izz = 2 sum(m z^2)``, only warn: the equations do not need them,
+and trusted flight models break them (JSBSim's 787-8: izz = 1.56 (ixx + iyy)).
 """
 
 from __future__ import annotations
@@ -210,8 +211,13 @@ def _check_inertia(inertia: _Inertia, path: Path) -> None:
     i = {"ixx": inertia.ixx, "iyy": inertia.iyy, "izz": inertia.izz}
     for a, b, c in (("ixx", "iyy", "izz"), ("iyy", "izz", "ixx"), ("izz", "ixx", "iyy")):
         if i[a] + i[b] < i[c] * (1.0 - 1e-12):
-            message = f"{a} + {b} < {c}: violates the triangle inequality (a physical bound of any rigid body)"
-            raise InputError(message, path, column="inertia_kgm2")
+            # a warning, not an error: the equations only need a positive-definite tensor, and some trusted flight
+            # models carry such inertias (JSBSim's 787-8 and MD11), whose flights must still be estimated
+            warnings.warn(
+                f"{path}: column 'inertia_kgm2': {a} + {b} < {c} violates the triangle inequality of a rigid body; "
+                "used as given (check the file)", TurbenvWarning, stacklevel=3,
+            )
+            break
     if inertia.ixz**2 >= inertia.ixx * inertia.izz:
         raise InputError("ixz^2 must be less than ixx*izz (a physical bound)", path, column="inertia_kgm2.ixz")
 

@@ -191,7 +191,7 @@ def aircraft_cases() -> dict[str, str]:
         "aircraft_missing_izz.json": variant(lambda d: d["inertia_kgm2"].pop("izz")),
         "aircraft_negative_ixx.json": variant(lambda d: d["inertia_kgm2"].update(ixx=-1.1e6)),
         "aircraft_ixz_too_large.json": variant(lambda d: d["inertia_kgm2"].update(ixz=2.2e6)),
-        "aircraft_triangle_inequality.json": variant(lambda d: d["inertia_kgm2"].update(izz=5.0e6)),
+        "aircraft_thrust_point_short.json": variant(lambda d: d["engines"].update(thrust_point_body_m=[1.8, 0.1])),
         "aircraft_string_number.json": variant(lambda d: d.update(wing_area_m2="125.0")),
         "aircraft_nan_mass.json": good.replace('"mass_kg": 60000.0', '"mass_kg": NaN'),
         "aircraft_zero_span.json": variant(lambda d: d.update(span_m=0)),
