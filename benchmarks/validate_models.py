@@ -9,7 +9,8 @@ The 787-8's and MD11's JSBSim inertias violate the rigid-body triangle inequalit
 refuses their ``aircraft.json``. With ``--accept-unphysical-inertia`` that one check is replaced by a warning
 for the run (everything else is :func:`validate_flight` unchanged), and the row says so in ``aircraft_file``.
 
-    python benchmarks/validate_models.py [--models A320,B747] [-o TABLE.md] [--only N] [--accept-unphysical-inertia]
+    python benchmarks/validate_models.py [--models A320,B747] [-o TABLE.md] [--only N] [--extra]
+                                         [--accept-unphysical-inertia]
 """
 
 from __future__ import annotations
@@ -35,6 +36,17 @@ FLIGHTS: tuple[tuple[str, str, int, dict], ...] = (
     ("cat-severe, stick fixed", "cat-severe", 3, {"stick_fixed": True}),
     ("dryden moderate", "dryden", 4, {}),
     ("dryden moderate, stick fixed, 1 Hz AoA", "dryden", 5, {"stick_fixed": True, "aoa_rate_hz": 1.0}),
+)
+
+#: harder cases (``--extra``): biased sensors, continuous von Karman, gyros, heading 270, CS-25 gusts, severe
+EXTRA_FLIGHTS: tuple[tuple[str, str, int, dict], ...] = (
+    ("cat-severe, biased sensors", "cat-severe", 11, {"vane_bias_deg": 0.5, "accel_bias_g": (0.003, 0.002, 0.01)}),
+    ("von-karman moderate", "von-karman", 12, {}),
+    ("cat-severe, rate gyros recorded", "cat-severe", 13, {"rates": True}),
+    ("dryden moderate, heading 270", "dryden", 14, {"heading_deg": 270.0}),
+    ("one-minus-cosine, 1 Hz AoA, biased", "one-minus-cosine", 15,
+     {"aoa_rate_hz": 1.0, "vane_bias_deg": -0.4, "accel_bias_g": (0.0, 0.0, -0.008)}),
+    ("dryden severe, 1 Hz AoA", "dryden", 16, {"severity": "severe", "aoa_rate_hz": 1.0}),
 )
 
 #: seed base per model (distinct from the 737 validation seeds 11-55)
@@ -64,13 +76,18 @@ def _validate(scenario: str, seed: int, options: dict, accept_unphysical: bool) 
         return validate_flight(scenario, seed, options), "inertia check off"
 
 
-def run(models: list[str], only: int | None = None, accept_unphysical: bool = False) -> pd.DataFrame:
+def run(
+    models: list[str],
+    only: int | None = None,
+    accept_unphysical: bool = False,
+    flights: tuple[tuple[str, str, int, dict], ...] = FLIGHTS,
+) -> pd.DataFrame:
     """Fly and estimate every flight of every model; one row each (with the wall time of the row)."""
     rows = []
     for name in models:
         model = aircraft_model(name)
         condition = {"model": name, "altitude_ft": model.cruise_altitude_ft, "mach": model.cruise_mach}
-        for k, (flight, scenario, offset, options) in enumerate(FLIGHTS):
+        for k, (flight, scenario, offset, options) in enumerate(flights):
             if only is not None and k != only:
                 continue
             seed = SEED_BASE[name] + offset
@@ -89,8 +106,10 @@ def main() -> None:
     parser.add_argument("-o", "--output", default=None, help="also write the Markdown table here")
     parser.add_argument("--accept-unphysical-inertia", action="store_true",
                         help="estimate with an aircraft file whose inertia the loader refuses (module text)")
+    parser.add_argument("--extra", action="store_true", help="the harder flights (EXTRA_FLIGHTS) instead")
     args = parser.parse_args()
-    text = markdown_table(run(args.models.split(","), args.only, args.accept_unphysical_inertia))
+    flights = EXTRA_FLIGHTS if args.extra else FLIGHTS
+    text = markdown_table(run(args.models.split(","), args.only, args.accept_unphysical_inertia, flights))
     print(text)
     if args.output:
         with open(args.output, "w", encoding="utf-8") as fh:
