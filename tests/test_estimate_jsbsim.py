@@ -46,7 +46,7 @@ def test_shipped_flight_wind_error_band_and_classic(shipped) -> None:
     e3 = wind_errors(est.t, est.wind_up, truth, est.wind_lo, est.wind_hi)
     classic = estimate_wind(record, aircraft, EstimateConfig(method="classic"))
     ec = wind_errors(classic.t, classic.wind_up, truth)
-    assert e3["rms_mps"] <= 0.3, e3  # measured 0.21 m/s (goal <= 1.0, aim <= 0.3)
+    assert e3["rms_mps"] <= 0.3, e3  # measured 0.15 m/s (goal <= 1.0, aim <= 0.3)
     assert e3["rms_mps"] < ec["rms_mps"], (e3, ec)
     assert e3["band_coverage"] >= 0.90, e3
     assert e3["truth_rms_mps"] > 2.0  # the encounter is really there
@@ -60,8 +60,8 @@ def test_methods_one_and_two_drift_method_three_tracks(shipped) -> None:
     inputs["alpha"] = est.alpha_total
     lam_a, lam_b = damping_coefficients(rec, est.aero.integrator_derivatives(inputs), DampingGains())
     err = {m: float(np.sqrt(np.mean((run_method(rec, m, lam_a, lam_b).altitude - alt) ** 2))) for m in (1, 2, 3)}
-    assert err[3] < 3.0, err  # measured 0.6 m
-    assert err[1] > 10 * err[3] and err[2] > err[3], err  # measured 85 m and 0.9 m
+    assert err[3] < 3.0, err  # measured 0.3 m
+    assert err[1] > 10 * err[3] and err[2] > err[3], err  # measured 971 m and 4.4 m
 
 
 def test_reconstruction_against_truth(shipped) -> None:
@@ -111,9 +111,12 @@ def test_quasi_steady_derivatives_match_jsbsim(shipped) -> None:
         ("dryden", 23, {"severity": "light", "stick_fixed": True}, 150.0, 1.0),
         ("one-minus-cosine", 42, {"aoa_rate_hz": 1.0, "vane_bias_deg": -0.4}, 150.0, 1.0),
         ("one-minus-cosine", 55, {"stick_fixed": True, "rates": True}, 150.0, 1.0),  # gyros recorded
+        ("von-karman", 31, {}, None, 1.0),  # continuous turbulence, no calm air: measured ratio 0.91 (was 1.007)
     ],
 )
-def test_generated_flights(scenario: str, seed: int, options: dict, duration: float, max_ratio: float) -> None:
+def test_generated_flights(
+    scenario: str, seed: int, options: dict, duration: float | None, max_ratio: float
+) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         r = validate_flight(scenario, seed, options, duration_s=duration)
