@@ -5,12 +5,10 @@ Each flight is flown by :func:`turbenv.synth.fly` with ``model`` set and estimat
 truth, both low-passed at 0.3 Hz; band coverage of the +-2 sigma band). Each aircraft flies at a cruise
 condition of its own (:data:`turbenv.synth.models.MODELS`).
 
-The 787-8's and MD11's JSBSim inertias violate the rigid-body triangle inequality, so the aircraft loader
-refuses their ``aircraft.json``. With ``--accept-unphysical-inertia`` that one check is replaced by a warning
-for the run (everything else is :func:`validate_flight` unchanged), and the row says so in ``aircraft_file``.
+The 787-8's and MD11's JSBSim inertias violate the rigid-body triangle inequality: the aircraft loader warns
+about their ``aircraft.json`` and uses it as given.
 
-    python benchmarks/validate_models.py [--models A320,B747] [-o TABLE.md] [--only N] [--extra]
-                                         [--accept-unphysical-inertia]
+    python benchmarks/validate_models.py [--models A320,B747,MD11,787-8] [-o TABLE.md] [--only N] [--extra]
 """
 
 from __future__ import annotations
@@ -19,13 +17,9 @@ import argparse
 import sys
 import time
 import warnings
-from pathlib import Path
-from unittest import mock
 
 import pandas as pd
 
-from turbenv.aircraft import loader
-from turbenv.errors import InputError
 from turbenv.estimate.validation import markdown_table, validate_flight
 from turbenv.synth.models import aircraft_model
 
@@ -53,33 +47,9 @@ EXTRA_FLIGHTS: tuple[tuple[str, str, int, dict], ...] = (
 SEED_BASE = {"A320": 100, "B747": 200, "787-8": 300, "MD11": 400}
 
 
-def _warn_inertia(inertia: object, path: Path) -> None:
-    """The loader's inertia check, reporting instead of refusing."""
-    try:
-        _check_inertia(inertia, path)
-    except InputError as exc:
-        warnings.warn(f"accepted for validation: {exc}", stacklevel=2)
-
-
-_check_inertia = loader._check_inertia
-
-
-def _validate(scenario: str, seed: int, options: dict, accept_unphysical: bool) -> tuple[dict[str, float], str]:
-    """:func:`validate_flight`, and whether the aircraft file loaded as it is."""
-    try:
-        return validate_flight(scenario, seed, options), "loaded"
-    except InputError as exc:
-        if not (accept_unphysical and exc.column == "inertia_kgm2"):
-            raise
-    with mock.patch.object(loader, "_check_inertia", _warn_inertia), warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return validate_flight(scenario, seed, options), "inertia check off"
-
-
 def run(
     models: list[str],
     only: int | None = None,
-    accept_unphysical: bool = False,
     flights: tuple[tuple[str, str, int, dict], ...] = FLIGHTS,
 ) -> pd.DataFrame:
     """Fly and estimate every flight of every model; one row each (with the wall time of the row)."""
@@ -92,8 +62,10 @@ def run(
                 continue
             seed = SEED_BASE[name] + offset
             start = time.perf_counter()
-            result, aircraft_file = _validate(scenario, seed, {**condition, **options}, accept_unphysical)
-            row = {"aircraft": name, "flight": flight, "seed": seed, **result, "aircraft_file": aircraft_file}
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # the 787-8's and MD11's inertia (module text)
+                result = validate_flight(scenario, seed, {**condition, **options})
+            row = {"aircraft": name, "flight": flight, "seed": seed, **result}
             print({**row, "wall_s": round(time.perf_counter() - start, 1)}, file=sys.stderr, flush=True)
             rows.append(row)
     return pd.DataFrame(rows)
@@ -101,15 +73,13 @@ def run(
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--models", default="A320,B747", help="comma-separated JSBSim models")
+    parser.add_argument("--models", default="A320,B747,MD11,787-8", help="comma-separated JSBSim models")
     parser.add_argument("--only", type=int, default=None, help="only the flight of this index")
     parser.add_argument("-o", "--output", default=None, help="also write the Markdown table here")
-    parser.add_argument("--accept-unphysical-inertia", action="store_true",
-                        help="estimate with an aircraft file whose inertia the loader refuses (module text)")
     parser.add_argument("--extra", action="store_true", help="the harder flights (EXTRA_FLIGHTS) instead")
     args = parser.parse_args()
     flights = EXTRA_FLIGHTS if args.extra else FLIGHTS
-    text = markdown_table(run(args.models.split(","), args.only, args.accept_unphysical_inertia, flights))
+    text = markdown_table(run(args.models.split(","), args.only, flights))
     print(text)
     if args.output:
         with open(args.output, "w", encoding="utf-8") as fh:

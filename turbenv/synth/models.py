@@ -36,13 +36,13 @@ B747 (4 x CF6-80C2-B1F, 58,000 lbf; S 5648 ft^2, b 211.5 ft, c 27.31 ft; 249,970
     the damper). Measured: elevator +-0.1 -> +-0.035 rad, -+1,082,800 lbf ft; aileron +0.1 -> left *and
     right* +0.025 rad (the model's right aileron is not mirrored; the moment follows the left one),
     +303,600 lbf ft; rudder +0.1 -> +0.025 rad, -424,500 lbf ft. Its inertia (from a YASim solution) is not
-    that of a rigid body: ixx + iyy = 0.68 izz as loaded, so the aircraft file it gives is refused by
-    :func:`turbenv.aircraft.load_aircraft`.
+    that of a rigid body: ixx + iyy = 0.68 izz as loaded (:func:`turbenv.aircraft.load_aircraft` warns and
+    uses it). The engine's TSFC is half the estimator's nominal one: its thrust scale calibrates to about 2.
 MD11 (3 x CF6-80C2, 60,200 lbf, centre engine above the CG; S 3648 ft^2, b 169.5 ft, c 21.52 ft; 180,530 kg)
     FL330, Mach 0.82 trims at alpha 2.99 deg, throttle 0.595, N1 71.6 %, fuel flow 1.78 lb/s per engine.
     Elevator -0.35..+0.30 rad (asymmetric), ailerons and rudder +-0.35. Measured: elevator +-0.1 -> +-0.035
     rad, -+600,700 lbf ft; aileron +0.1 -> left +0.035, right -0.035 rad, +405,300 lbf ft; rudder +0.1 ->
-    +0.035 rad, -558,800 lbf ft. J13 = 0. As for the 787-8, ixx + iyy = 0.93 izz: the aircraft file is refused.
+    +0.035 rad, -558,800 lbf ft. J13 = 0. As for the 787-8, ixx + iyy = 0.93 izz (the loader warns).
 """
 
 from __future__ import annotations
