@@ -112,7 +112,8 @@ class PreviewLQRPolicy:
         omap = ObservationMap.from_env(env)
         horizon = max((preview_time(k) for k in omap.index if k.startswith("wind_ahead_")), default=0.0)
         kx, kw = preview_design(env, math.floor(horizon / omap.dt + 1e-9) * omap.dt, weights)
-        return cls(omap, kx, kw, float(_native(env).trim.aux[K.A_VA]))
+        trim = getattr(getattr(env, "unwrapped", env), "trim", None) or _native(env).trim  # the plant's own trim
+        return cls(omap, kx, kw, float(trim.aux[K.A_VA]))
 
     def state(self, obs: np.ndarray) -> np.ndarray:
         """x̂ in SI units, α_m for α (the design's state)."""
