@@ -8,14 +8,16 @@ in :mod:`turbenv.synth.plant`. ``tests/test_synth_models.py`` re-checks the sign
 Common to the 737, A320, B747, 787-8 and MD11
     ``fcs/elevator-cmd-norm`` + ``fcs/pitch-trim-cmd-norm`` drive ``fcs/elevator-pos-rad``; a positive step
     raises the position and gives a nose-down pitching moment: ``elev = elevator-pos-rad``. A positive
-    ``fcs/aileron-cmd-norm`` raises ``left-aileron-pos-rad`` (trailing edge down), lowers the right one and
-    gives a right-wing-down rolling moment; the aerodynamics read only the *left* position, so the recorded
-    aileron (contract: right trailing edge down, left-rolling moment) is ``ail = -left-aileron-pos-rad``.
+    ``fcs/aileron-cmd-norm`` raises ``left-aileron-pos-rad`` (trailing edge down), lowers the right one (not on
+    the 787-8) and gives a right-wing-down rolling moment; the aerodynamics read only the *left* position, so
+    the recorded aileron (contract: right trailing edge down, left-rolling moment) is
+    ``ail = -left-aileron-pos-rad``.
     A positive ``fcs/rudder-cmd-norm`` raises ``fcs/rudder-pos-rad`` and yaws the nose left:
-    ``rud = rudder-pos-rad``; each model's yaw damper adds to the command inside the FCS. The models load
-    with gear and flaps at 0 once the commands are 0; N1 is ``propulsion/engine[k]/n1`` and fuel flow
+    ``rud = rudder-pos-rad``; each model's yaw damper adds to the command inside the FCS. Every model
+    loads with the gear down (``gear/gear-pos-norm`` 1) and flaps and speedbrake at 0; after the plant's
+    retraction gear and ``fcs/flap-pos-deg`` read 0 at trim. N1 is ``propulsion/engine[k]/n1`` and fuel flow
     ``propulsion/engine[k]/fuel-flow-rate-pps`` on every engine. A -10 ft/s ``atmosphere/wind-down-fps``
-    raises alpha by ``atan(10 / V)`` on all three (0.7481 deg at V = 765.9 ft/s, 0.6926 deg at 827.2 ft/s).
+    raises alpha by ``atan(10 / V)`` on each, to 1e-4 deg (0.7481 deg at V = 765.9 ft/s, 0.6926 at 827.2).
 A320 (2 x CFM56-5, 25,000 lbf; S 1317 ft^2, b 111.3 ft, c 14.1 ft; 63,960 kg as loaded)
     FL330, Mach 0.78 trims at alpha 2.41 deg, throttle 0.787, N1 85.1 %, fuel flow 1.03 lb/s per engine,
     pitch trim -0.237, elevator -0.107 rad. Its ``aerosurface_scale`` elements are *asymmetric*: elevator
