@@ -23,6 +23,7 @@ and its :class:`~agents.spec.AgentSpec`). Deterministic policies give identical 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -41,8 +42,19 @@ SUMMARY_COLUMNS = ("peak_dnz_g", "rms_dnz_g", "altitude_loss_ft", "peak_alt_dev_
 __all__ = ["PLANTS", "evaluate", "main", "policy_factory", "summarise"]
 
 
-def policy_factory(spec: str) -> tuple[str, Callable[[Any], Policy], dict[str, Any]]:
-    """A policy spec as (label, env -> Policy, keyword arguments of the env it flies in).
+@dataclass(frozen=True)
+class PolicyBuilder:
+    """env -> Policy, with the keyword arguments of the env the policy flies in (e.g. its wind preview)."""
+
+    build: Callable[[Any], Policy]
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    def __call__(self, env: Any) -> Policy:
+        return self.build(env)
+
+
+def policy_factory(spec: str) -> tuple[str, PolicyBuilder]:
+    """A policy spec as (label, builder: env -> Policy, with the env arguments it needs in ``env_kwargs``).
 
     SB3 models are loaded once, here; a model's :class:`~agents.spec.AgentSpec` (residual base, preview) is
     read beside it (:func:`agents.spec.spec_of_model`).
@@ -56,15 +68,15 @@ def policy_factory(spec: str) -> tuple[str, Callable[[Any], Policy], dict[str, A
     builders: dict[str, Callable[[Any], Policy]] = {"stick": StickFixed.from_env, "pid": PIDDamper.from_env,
                                                     "lqr": LQRPolicy.from_env}
     if spec in builders:
-        return spec, builders[spec], {}
+        return spec, PolicyBuilder(builders[spec])
     if spec == "lqr-preview":
-        return spec, PreviewLQRPolicy.from_env, dict(PREVIEW_KWARGS)
+        return spec, PolicyBuilder(PreviewLQRPolicy.from_env, dict(PREVIEW_KWARGS))
     path = Path(spec)
     if path.suffix == ".zip" or path.is_file():
         label = f"{path.parent.name}/{path.stem}" if path.parent.name else path.stem
         sb3 = SB3Policy.load(path, name=label)
         agent = spec_of_model(path)
-        return label, lambda env: agent.policy(sb3, env), agent.env_kwargs()
+        return label, PolicyBuilder(lambda env: agent.policy(sb3, env), agent.env_kwargs())
     raise click.BadParameter(f"{spec!r} is neither stick, pid, lqr, lqr-preview nor a model .zip",
                              param_hint="--policies")
 
@@ -75,7 +87,7 @@ def evaluate(policies: Sequence[str], winds: str | Path | Sequence[str | Path], 
     from tqdm.auto import tqdm
 
     factories = [policy_factory(p) for p in policies]
-    labels = [label for label, _, _ in factories]
+    labels = [label for label, _ in factories]
     if len(set(labels)) != len(labels):
         raise click.BadParameter(f"policy labels must be distinct, got {labels}", param_hint="--policies")
     files = wind_files(winds)
@@ -83,9 +95,9 @@ def evaluate(policies: Sequence[str], winds: str | Path | Sequence[str | Path], 
     jobs = [(plant, f) for plant in plants for f in files]
     for plant, f in tqdm(jobs, disable=not progress, desc="evaluate", unit="wind"):
         envs: dict[str, Any] = {}  # one env per distinct set of env arguments (e.g. a preview)
-        for label, build, kwargs in factories:
-            key = repr(sorted(kwargs.items()))
-            env = envs[key] = envs.get(key) or make_eval_env(f, plant, **kwargs)
+        for label, build in factories:
+            key = repr(sorted(build.env_kwargs.items()))
+            env = envs[key] = envs.get(key) or make_eval_env(f, plant, **build.env_kwargs)
             ep = run_episode(env, build(env), seed=0)
             episodes[(plant, f.stem, label)] = ep
             rows.append({"plant": plant, "wind": f.stem, "policy": label, "ended": ep.ended,

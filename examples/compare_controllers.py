@@ -3,8 +3,10 @@
     python examples/compare_controllers.py [--wind FILE] [--model runs/ppo/best.zip] [--duration S]
                                            [--out out/examples/compare]
 
-Stick-fixed, the PID damper and the LQR (tuned gains of ``agents/gains.json``), plus each ``--model``: the
-evaluation of ``python -m agents.evaluate`` on one wind. Writes ``results.csv``, ``summary.csv``,
+Stick-fixed, the PID damper, the LQR (tuned gains of ``agents/gains.json``) and the LQR with the optimal
+feedforward of a 2 s wind preview (``lqr-preview``, the only one that sees the wind ahead), plus each
+``--model`` (e.g. ``agents/models/ppo_res_preview/best.zip``): the evaluation of ``python -m agents.evaluate``
+on one wind. Writes ``results.csv``, ``summary.csv``,
 ``results.md`` and ``figures/native_<wind>.png``.
 """
 
@@ -27,7 +29,8 @@ def main(wind: str, models: tuple[str, ...], duration: float | None, out: str) -
     from agents.evaluate import evaluate, summarise, write_outputs
 
     with tempfile.TemporaryDirectory() as tmp:
-        table, episodes = evaluate(["stick", "pid", "lqr", *models], _common.cropped(wind, duration, Path(tmp)))
+        policies = ["stick", "pid", "lqr", "lqr-preview", *models]
+        table, episodes = evaluate(policies, _common.cropped(wind, duration, Path(tmp)))
     summary = summarise(table)
     write_outputs(table, summary, episodes, Path(out))
     columns = ["policy", "peak_dnz_g", "rms_dnz_g", "altitude_loss_ft", "peak_pitch_dev_deg",

@@ -379,7 +379,8 @@ def test_residual_preview_model_loads_back_and_acts_identically(tmp_path: Path, 
     model = train("ppo", 1024, seed=4, out=tmp_path, n_envs=1, checkpoint_every=1024, eval_every=10**9,
                   agent=agent)
     assert spec_of_model(tmp_path / "final.zip") == agent
-    _, build, kwargs = policy_factory(str(tmp_path / "final.zip"))
+    _, build = policy_factory(str(tmp_path / "final.zip"))
+    kwargs = build.env_kwargs
     assert kwargs == {"preview_s": 1.0, "preview_points": 4}
     env = make_eval_env(short_wind, **kwargs)
     assert env.observation_space.shape == (15,)
