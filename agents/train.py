@@ -3,7 +3,10 @@
 The training env is :func:`agents.envs.make_train_env` (randomised replay of the training winds with added
 turbulence and gusts), vectorised by ``make_vec_env`` (``SubprocVecEnv`` for ``--n-envs`` > 1, else
 ``DummyVecEnv``), optionally ``VecFrameStack`` (``--frame-stack K``: the policy sees its last K observations,
-oldest first), under ``VecNormalize`` (observations and rewards). Written to ``--out``:
+oldest first), under ``VecNormalize`` (observations and rewards). ``--residual BASE`` makes the network's action
+a bounded correction of a tuned baseline's (:mod:`agents.residual`), ``--preview-s/--preview-points`` give the
+policy the wind ahead, ``--peak-weight/--band-weight`` shape the reward (:class:`~agents.spec.AgentSpec`,
+recorded in ``run.json``, ``best.json`` and ``final.json``). Written to ``--out``:
 
 =====================================  =====================================================================
 ``checkpoints/rl_model_<N>_steps.zip``  every ``--checkpoint-every`` steps, with ``rl_model_vecnormalize_<N>_steps.pkl``
