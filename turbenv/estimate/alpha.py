@@ -10,11 +10,20 @@ validation flights the residual is nearly white (0.07-0.12° at the vane samples
 and GCV keeps only its slow part: a crossover near 0.006 Hz, so the vane fixes the level and the trend and the
 normal force everything faster. :attr:`FusedAlpha.gcv_rms` lets the caller check that this predicts a vane
 sample left out at least as well as the vane's own smoothing.
+
+Two normal-force models are tried, and the one whose fusion predicts a left-out vane sample better (lower GCV)
+is kept (:func:`best_fusion`): the fitted fuzzy C_Z, and a global linear C_Z(α, q, δe, M) fitted at the vane's
+own samples (:class:`LinearNormalForce`). The fuzzy model's central rules hold the calm-air samples, where the
+true α varies by a few hundredths of a degree against ~0.08° of vane noise and quantisation; their slope is
+diluted toward zero (2-3 times too flat on some JSBSim flights: a B747's C_Zα -1.7 for JSBSim's -4.3, the
+global line -3.9), and inverting a too-flat C_Z overshoots α in every gust. A kinked lift curve (JSBSim's
+787-8) is where the fuzzy model wins, and the GCV keeps it there.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 import pandas as pd
@@ -35,8 +44,67 @@ class FusedAlpha:
     gcv_rms: float  # √GCV of the residual's smoothing: RMS error of predicting a vane sample left out, rad
 
 
+class NormalForceModel(Protocol):
+    """What the fusion needs of a C_Z model: its value and its α derivative at arrays of inputs."""
+
+    def coefficient(self, name: str, inputs: dict[str, np.ndarray]) -> np.ndarray: ...
+
+    def derivative(self, name: str, x: str, inputs: dict[str, np.ndarray]) -> np.ndarray: ...
+
+
+class LinearNormalForce:
+    """C_Z = c₀ + Σ c_k (x_k - x̄_k), x = (α, q, δe, M), least squares at the vane's own sample instants.
+
+    The raw (bias-corrected) vane against simultaneous base-clock values of the rest, as the 1 Hz identification
+    does (interpolating the vane would alias the turbulence); inputs are centred, so a constant one (no elevator
+    channel) gets a zero coefficient.
+    """
+
+    INPUTS: tuple[str, ...] = ("alpha", "q", "elev", "mach")
+
+    def __init__(self, frame: pd.DataFrame, vane: Channel, vane_bias: float) -> None:
+        t = frame["time_s"].to_numpy()
+        rows = np.clip(np.searchsorted(t, vane.time_s - 1e-9), 0, t.size - 1)
+        columns = [vane.values - vane_bias] + [frame[c].to_numpy()[rows] for c in self.INPUTS[1:]]
+        self.centre = np.array([np.mean(c) for c in columns])
+        X = np.column_stack([np.ones(rows.size)] + [c - m for c, m in zip(columns, self.centre, strict=True)])
+        self.coef = np.linalg.lstsq(X, frame["CZ"].to_numpy()[rows], rcond=None)[0]
+
+    def coefficient(self, name: str, inputs: dict[str, np.ndarray]) -> np.ndarray:
+        """C_Z at the inputs (``name`` must be ``"CZ"``)."""
+        self._check(name)
+        return self.coef[0] + sum(c * (np.asarray(inputs[k]) - m)
+                                  for c, k, m in zip(self.coef[1:], self.INPUTS, self.centre, strict=True))
+
+    def derivative(self, name: str, x: str, inputs: dict[str, np.ndarray]) -> np.ndarray:
+        """∂C_Z/∂x (constant)."""
+        self._check(name)
+        return np.full(np.shape(inputs["alpha"]), self.coef[1 + self.INPUTS.index(x)])
+
+    @staticmethod
+    def _check(name: str) -> None:
+        if name != "CZ":
+            raise ValueError(f"LinearNormalForce models C_Z only, not {name}")
+
+
+def best_fusion(
+    frame: pd.DataFrame, aero: FuzzyAerodynamics, vane: Channel, vane_bias: float
+) -> tuple[FusedAlpha, str]:
+    """The fusion through the fuzzy C_Z or through :class:`LinearNormalForce`, whichever has the lower GCV.
+
+    Returns the fusion and which model made it (``"fuzzy"`` or ``"linear"``). The linear model is tried only
+    when its lift slope is that of attached flow (C_Zα < -0.5 per rad, the Newton guard of :func:`fuse_alpha`).
+    """
+    fuzzy = fuse_alpha(frame, aero, vane, vane_bias)
+    linear_model = LinearNormalForce(frame, vane, vane_bias)
+    if not linear_model.coef[1] < -0.5:
+        return fuzzy, "fuzzy"
+    linear = fuse_alpha(frame, linear_model, vane, vane_bias)
+    return (linear, "linear") if linear.gcv_rms < fuzzy.gcv_rms else (fuzzy, "fuzzy")
+
+
 def fuse_alpha(
-    frame: pd.DataFrame, aero: FuzzyAerodynamics, vane: Channel, vane_bias: float, iterations: int = 3
+    frame: pd.DataFrame, aero: NormalForceModel, vane: Channel, vane_bias: float, iterations: int = 3
 ) -> FusedAlpha:
     """Invert the C_Z model for α on the base clock and tie it to the (bias-corrected) vane samples."""
     inputs = {c: frame[c].to_numpy() for c in frame.columns}

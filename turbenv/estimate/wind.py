@@ -18,7 +18,7 @@ import pandas as pd
 from turbenv.aero.aerodynamics import FuzzyAerodynamics
 from turbenv.aircraft.model import Aircraft
 from turbenv.dynamics.frames import angles_from_velocity, earth_to_body_vec
-from turbenv.estimate.alpha import fuse_alpha
+from turbenv.estimate.alpha import best_fusion
 from turbenv.estimate.identify import fit_aerodynamics, frame_with_alpha
 from turbenv.estimate.integrate import DampingGains, Trajectory, damping_coefficients, run_method
 from turbenv.estimate.reconstruct import Reconstruction, ReconstructionConfig, reconstruct
@@ -162,17 +162,20 @@ def _estimate_wind(record: FdrRecord, aircraft: Aircraft, config: EstimateConfig
         rec.notes.append(f"C_Z varies too little above its noise to sharpen the vane (R² {cz_r2:.2f} < "
                          f"{MIN_FUSION_R2}): vane used alone")
     elif cfg.fuse_alpha and cfg.method != "classic":
-        fused = fuse_alpha(fr, aero, vane, b_alpha)
+        fused, _ = best_fusion(fr, aero, vane, b_alpha)
         # refit with α̇ and k₁ from the fused α
         aero_f = fit_aerodynamics(rec, cfg.n_alpha_mf, alpha=fused.alpha, quasi_steady=cfg.quasi_steady)
         fr_f = frame_with_alpha(rec, fused.alpha)
-        fused = fuse_alpha(fr_f, aero_f, vane, b_alpha)
+        fused, source = best_fusion(fr_f, aero_f, vane, b_alpha)
         # the fusion must predict a vane sample left out at least as well as the vane's own smoothing does (GCV:
         # in-sample scatter would favour the vane spline, which spends far more degrees of freedom on the samples)
         vane_gcv = float(np.sqrt(gcv_scores(vane.time_s, vane.values, np.array([rec.smoothed["aoa"].lam]))[0]))
         if fused.gcv_rms <= vane_gcv:
             aero, fr = aero_f, fr_f
             alpha_total, sigma_at = fused.alpha, max(fused.correction_rms, 1e-5) * lp_factor
+            rec.notes.append(f"α_total: the vane sharpened by the normal force through the {source} C_Z model "
+                             f"(GCV error {np.degrees(fused.gcv_rms):.3f}° vs the vane's own "
+                             f"{np.degrees(vane_gcv):.3f}°)")
         else:
             rec.notes.append(
                 f"the normal-force model does not sharpen the vane (GCV error {np.degrees(fused.gcv_rms):.3f}° "
