@@ -224,11 +224,11 @@ def test_kill_and_resume_continues_the_step_counter(tmp_path: Path) -> None:
 
 # ------------------------------------------------------------------------------------------- evaluation
 def test_evaluation_is_deterministic(short_wind: Path, tiny_ppo: tuple[Path, object]) -> None:
-    policies = ["stick", "pid", "lqr", str(tiny_ppo[0] / "final.zip")]
+    policies = ["stick", "pid", "lqr", "lqr-preview", str(tiny_ppo[0] / "final.zip")]
     first, _ = evaluate(policies, short_wind)
     second, _ = evaluate(policies, short_wind)
     pd.testing.assert_frame_equal(first, second, check_exact=True)
-    assert list(first.policy) == ["stick", "pid", "lqr", f"{tiny_ppo[0].name}/final"]
+    assert list(first.policy) == ["stick", "pid", "lqr", "lqr-preview", f"{tiny_ppo[0].name}/final"]
     assert first.loc[first.policy == "stick", "peak_reduction_vs_stick"].item() == 0.0
 
 
