@@ -66,8 +66,8 @@ def preview_design(env: Any, horizon_s: float, weights: LQRWeights | None = None
     c = nz_row(env)
     dt = ObservationMap.from_env(env).dt
     n, m = lin.B.shape
-    sys = control.c2d(control.ss(lin.A, np.column_stack([lin.B, E]), np.eye(n), 0.0), dt, method="zoh")
-    Ad, Bd, Ed = np.asarray(sys.A), np.asarray(sys.B)[:, :m], np.asarray(sys.B)[:, m]
+    sampled = control.c2d(control.ss(lin.A, np.column_stack([lin.B, E]), np.eye(n), 0.0), dt, method="zoh")
+    Ad, Bd, Ed = np.asarray(sampled.A), np.asarray(sampled.B)[:, :m], np.asarray(sampled.B)[:, m]
     N = round(horizon_s / dt)
     A = np.zeros((n + N + 1, n + N + 1))
     A[:n, :n], A[:n, n] = Ad, Ed
@@ -99,6 +99,8 @@ class PreviewLQRPolicy:
         self._taus = np.array([0.0] + [t for t, _ in ahead])
         self._names = [k for _, k in ahead]
         self._grid = np.arange(self.kw.shape[1]) * obs_map.dt
+        # the design's states as the LQR reads them, but α_m for α
+        self._states = [("alpha_m_dev", 1.0) if s == "alpha_m" else STATE_OBSERVATIONS[s] for s in STATES]
         if self._grid[-1] > self._taus[-1] + 1e-9:
             raise ValueError(f"the design's horizon {self._grid[-1]:g} s exceeds the preview's {self._taus[-1]:g} s")
 
@@ -117,8 +119,7 @@ class PreviewLQRPolicy:
 
     def state(self, obs: np.ndarray) -> np.ndarray:
         """x̂ in SI units, α_m for α (the design's state)."""
-        names = {**{s: STATE_OBSERVATIONS[s] for s in STATES}, "alpha_m": ("alpha_m_dev", 1.0)}
-        return np.array([sign * self.map.get(obs, names[s][0]) for s, sign in ((s, names[s][1]) for s in STATES)])
+        return np.array([sign * self.map.get(obs, name) for name, sign in self._states])
 
     def register(self, obs: np.ndarray) -> np.ndarray:
         """Ŵ: the present wind and the preview on the step grid, m/s up."""
