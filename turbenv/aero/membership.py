@@ -14,8 +14,9 @@ Strengths are normalised over the *kept* rules (pruning drops rules that no trai
 always sum to one. Where no kept rule fires at all (possible only with triangular MFs, in a pruned corner
 of the premise grid far from the data), the rule whose centre is nearest takes the full weight.
 
-The model output is ``y = sum_r phi_r(x) * (c_r0 + sum_k c_rk z_k)``. Everything here is compiled with numba
-so that a single-row evaluation costs a few microseconds.
+The model output is ``y = sum_r phi_r(x) * (c_r0 + sum_k c_rk z_k)``. Everything here is compiled with numba;
+the row functions are inlined into their callers (``inline="always"``), which spares the env's plant a call
+with a dozen array arguments per row (their reference counts were most of a row's cost).
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ def pack_centres(centres: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return packed, counts
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def _memberships(z: float, c: np.ndarray, m: int, kind: int, width: float, out: np.ndarray) -> None:
     """Memberships of one standardised value ``z`` in the ``m`` MFs centred at ``c[:m]``, into ``out[:m]``."""
     for j in range(m):
@@ -92,7 +93,7 @@ def _memberships(z: float, c: np.ndarray, m: int, kind: int, width: float, out: 
         out[j] /= total
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def row_features(x, mean, scale, premise, centres, counts, kind, width, rules, mu, z1, phi) -> None:
     """Standardised inputs ``z1 = [1, z]`` and normalised rule strengths ``phi`` of one raw input row ``x``."""
     d = x.shape[0]
@@ -125,7 +126,7 @@ def row_features(x, mean, scale, premise, centres, counts, kind, width, rules, m
     phi[best] = 1.0
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def row_output(z1: np.ndarray, phi: np.ndarray, coef: np.ndarray) -> float:
     """The model output for one row: the strength-weighted mean of the rules' linear functions."""
     y = 0.0
@@ -139,7 +140,7 @@ def row_output(z1: np.ndarray, phi: np.ndarray, coef: np.ndarray) -> float:
     return y
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, inline="always")
 def output_varied(x, k, value, mean, scale, premise, centres, counts, kind, width, rules, coef, z1, phi, mu, z1v,
                   phiv) -> float:
     """The output at the row ``x`` with input ``k`` set to ``value``, given ``z1, phi`` of ``x`` itself.

@@ -23,7 +23,20 @@ import numpy as np
 from turbenv.aero.aerodynamics import COEFFICIENTS, FuzzyAerodynamics
 from turbenv.aero.fuzzy import FuzzyModel
 from turbenv.aero.membership import evaluate, output_varied, row_features, row_output
-from turbenv.dynamics._jit import maybe_njit
+from turbenv.dynamics._jit import HAVE_NUMBA, F, maybe_njit
+
+if HAVE_NUMBA:
+    import numba
+
+    def inline_njit(func: F) -> F:
+        """``numba.njit(cache=True, inline="always")``: compiled into its callers (numba IR), so that the model
+        tuple and buffers it is handed are not call arguments (measured: 1.4x per plant evaluation)."""
+        return numba.njit(cache=True, inline="always")(func)
+else:  # pragma: no cover - the pure-numpy path
+
+    def inline_njit(func: F) -> F:
+        """The function itself."""
+        return func
 
 PACK_ORDER: tuple[str, ...] = ("CX", "CZ", "Cm", "CY", "Cl", "Cn")
 """Model order in the pack: the longitudinal models first (indices 0-2), then the lateral ones (3-5)."""
@@ -112,7 +125,7 @@ def unpack_models(floats: np.ndarray, ints: np.ndarray) -> tuple:
     return models, shared
 
 
-@maybe_njit
+@inline_njit
 def model_rows(model: tuple, x: np.ndarray, shared: bool, ks: tuple[int, int, int],
                values: tuple[float, float, float], n: int, work: np.ndarray, out: np.ndarray) -> None:
     """One model at one raw input row ``x`` and at up to three rows varied from it, without allocating.

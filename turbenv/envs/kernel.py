@@ -223,12 +223,10 @@ def _coefficients(air: np.ndarray, x: np.ndarray, prm: np.ndarray, models: tuple
     lon = work[WK_LON, :9]  # alpha alpha_dot q k1 beta elev mach p qbar
     lon[0], lon[1], lon[2], lon[3] = air[ALPHA_T], 0.0, x[4], prm[P_K1]
     lon[4], lon[5], lon[6], lon[7], lon[8] = air[BETA_T], x[ELEV], air[MACH], x[3], air[QBAR]
-    for col, m in ((0, CX), (2, CZ), (4, CM)):
-        n = 3 if damping and m != CM else 1
-        model_rows(models[m], lon, shared[m], (1, 0, 0), (hd, lon[0] + dd, lon[0] - dd), n, scratch, out)
-        coef[0, col], coef[1, col], coef[2, col] = out[0], out[1], out[0]
-        if n == 3:
-            coef[3, col], coef[4, col] = out[2], out[3]
+    for_damping = (lon[0] + dd, lon[0] - dd) if damping else (0.0, 0.0)  # C_X, C_Z at α_t ± δ
+    _lon_model(models[CX], shared[CX], 0, lon, hd, damping, for_damping, scratch, out, coef)  # static indices:
+    _lon_model(models[CZ], shared[CZ], 2, lon, hd, damping, for_damping, scratch, out, coef)  # a runtime one
+    _lon_model(models[CM], shared[CM], 4, lon, hd, False, for_damping, scratch, out, coef)  # copies the tuple
     if not lateral:
         for r in range(3):
             coef[r, 1] = coef[r, 3] = coef[r, 5] = 0.0
@@ -236,14 +234,34 @@ def _coefficients(air: np.ndarray, x: np.ndarray, prm: np.ndarray, models: tuple
     lat = work[WK_LAT, :11]  # alpha beta phi p r k2 ail rud mach alpha_dot beta_dot
     lat[0], lat[1], lat[2], lat[3], lat[4], lat[5] = air[ALPHA_T], air[BETA_T], x[7], x[3], x[5], prm[P_K2]
     lat[6], lat[7], lat[8], lat[9], lat[10] = x[AIL], prm[P_RUDDER], air[MACH], 0.0, 0.0
-    for col, m in ((1, CY), (3, CL), (5, CN)):
-        n = 3 if damping and m == CY else 2
-        model_rows(models[m], lat, shared[m], (9, 10, 1), (hd, hd, lat[1] + dd), n, scratch, out)
-        coef[0, col], coef[1, col], coef[2, col] = out[0], out[1], out[2]
-        if n == 3:
-            coef[5, col] = out[3]
-            model_rows(models[m], lat, True, (1, 0, 0), (lat[1] - dd, 0.0, 0.0), 1, scratch, out)
-            coef[6, col] = out[1]
+    _lat_model(models[CY], shared[CY], 1, lat, hd, dd, damping, scratch, out, coef)
+    _lat_model(models[CL], shared[CL], 3, lat, hd, dd, False, scratch, out, coef)
+    _lat_model(models[CN], shared[CN], 5, lat, hd, dd, False, scratch, out, coef)
+
+
+@maybe_njit
+def _lon_model(model: tuple, shared: bool, col: int, lon: np.ndarray, hd: float, damping: bool,
+               alphas: tuple[float, float], scratch: np.ndarray, out: np.ndarray, coef: np.ndarray) -> None:
+    """Column ``col`` of :func:`_coefficients` for a longitudinal model: rows 0-2, and 3-4 (α_t = ``alphas``) with
+    ``damping``."""
+    n = 3 if damping else 1
+    model_rows(model, lon, shared, (1, 0, 0), (hd, alphas[0], alphas[1]), n, scratch, out)
+    coef[0, col], coef[1, col], coef[2, col] = out[0], out[1], out[0]
+    if damping:
+        coef[3, col], coef[4, col] = out[2], out[3]
+
+
+@maybe_njit
+def _lat_model(model: tuple, shared: bool, col: int, lat: np.ndarray, hd: float, dd: float, damping: bool,
+               scratch: np.ndarray, out: np.ndarray, coef: np.ndarray) -> None:
+    """Column ``col`` of :func:`_coefficients` for a lateral model: rows 0-2, and 5-6 (β_t ± δ) with ``damping``."""
+    n = 3 if damping else 2
+    model_rows(model, lat, shared, (9, 10, 1), (hd, hd, lat[1] + dd), n, scratch, out)
+    coef[0, col], coef[1, col], coef[2, col] = out[0], out[1], out[2]
+    if damping:
+        coef[5, col] = out[3]
+        model_rows(model, lat, True, (1, 0, 0), (lat[1] - dd, 0.0, 0.0), 1, scratch, out)
+        coef[6, col] = out[1]
 
 
 @maybe_njit

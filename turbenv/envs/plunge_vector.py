@@ -13,8 +13,8 @@ same arguments, and produces what N such envs made with ``gymnasium.make`` (and 
   the start is evaluated by its plant;
 * observations and ``info`` come from the single env's :meth:`~TurbulencePlungeEnv.observe` and
   :meth:`~TurbulencePlungeEnv.info_values` applied to the arrays; action mapping, reward and termination are
-  the single env's channel, :func:`~turbenv.envs.reward.step_cost` and
-  :func:`~turbenv.envs.reward.termination_reason`, called per env;
+  the single env's channel (called per env), :func:`~turbenv.envs.reward.step_cost` and
+  :func:`~turbenv.envs.reward.termination_reasons` (on the arrays);
 * the thrust target is :meth:`turbenv.aero.thrust.ThrustModel.from_throttle` on the arrays. numpy's SIMD
   ``power`` differs from its scalar one in the last bit, so trajectories agree with the single envs' to
   round-off (relative 1e-15 in the thrust, growing to ~1e-12 in the states over an episode), not bit for bit.
@@ -53,7 +53,7 @@ from turbenv.dynamics._jit import HAVE_NUMBA
 from turbenv.envs import kernel as K
 from turbenv.envs.plant import plant_step_rows
 from turbenv.envs.plunge import TurbulencePlungeEnv
-from turbenv.envs.reward import step_cost, termination_reason
+from turbenv.envs.reward import step_cost, termination_reasons
 
 if HAVE_NUMBA:
     import numba
@@ -281,28 +281,24 @@ class TurbulencePlungeVectorEnv(VectorEnv):
     def _outcomes(self, a: np.ndarray, stepping: np.ndarray, ok: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Rewards, terminations and reasons of the stepping envs (0, False, None elsewhere): the single env's
-        termination_reason and step_cost per env, of the same differences."""
+        termination_reasons and step_cost, on the arrays of the same differences."""
         env, x, aux = self.env, self._x, self._aux
-        rewards, terminated = np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=bool)
-        reasons = np.full(self.num_envs, None, dtype=object)
-        columns = (aux[:, K.A_NZ], aux[:, K.A_ALPHA_T], x[:, 7], -x[:, 11] - self._altitude0,
-                   aux[:, K.A_NZ] - env._ref[0], x[:, 6] - env.trim.state[6])
-        nz, alpha_t, phi, dh, dnz, dtheta = (c.tolist() for c in columns)
-        for i in np.flatnonzero(stepping).tolist():
-            if not ok[i]:
-                reasons[i] = "non-finite state"
-            else:
-                reasons[i] = termination_reason(nz[i], alpha_t[i], phi[i], dh[i], env.limits)
-                rewards[i] = -step_cost(dnz[i], dh[i], dtheta[i], phi[i], a[i], self._previous[i], env.weights)
-            if reasons[i] is not None:
-                terminated[i] = True
-                rewards[i] = -env.weights.termination
+        rows = np.flatnonzero(stepping & ok)
+        dh = -x[rows, 11] - self._altitude0[rows]
+        rewards, reasons = np.zeros(self.num_envs), np.full(self.num_envs, None, dtype=object)
+        reasons[rows] = termination_reasons(aux[rows, K.A_NZ], aux[rows, K.A_ALPHA_T], x[rows, 7], dh, env.limits)
+        rewards[rows] = -step_cost(aux[rows, K.A_NZ] - env._ref[0], dh, x[rows, 6] - env.trim.state[6], x[rows, 7],
+                                   a[rows], self._previous[rows], env.weights)
+        reasons[stepping & ~ok] = "non-finite state"
+        terminated = np.not_equal(reasons, None)
+        rewards[terminated] = -env.weights.termination
         return rewards, terminated, reasons
 
     def _infos(self, rows: np.ndarray, reasons: np.ndarray | None) -> dict[str, Any]:
         """The vector ``info`` of ``rows`` (the single env's keys; ``reason`` where one is given)."""
         values = {"time_s": self._k * self.env.dt, **self.env.info_values(self._x, self._aux)}
         info = _with_masks(values, rows)
-        if reasons is not None and any(r is not None for r in reasons):
-            info["reason"], info["_reason"] = reasons, np.array([r is not None for r in reasons])
+        given = None if reasons is None else np.not_equal(reasons, None)
+        if given is not None and given.any():
+            info["reason"], info["_reason"] = reasons, given
         return info

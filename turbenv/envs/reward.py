@@ -1,4 +1,5 @@
-"""Reward and termination of the plunge-mitigation env, as plain functions of the flight state.
+"""Reward and termination of the plunge-mitigation env, as plain functions of the flight state (one state, or
+arrays of many: the single env and the batched env call the same functions).
 
 Reward per decision step (all terms dimensionless, each deviation divided by its reference scale)::
 
@@ -18,6 +19,7 @@ from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 FT = 0.3048
 ALT_SCALE_M = 100.0 * FT
@@ -64,24 +66,44 @@ def with_overrides(default: Any, overrides: Mapping[str, float] | None, what: st
     return replace(default, **values)
 
 
-def step_cost(dnz: float, dh_m: float, dtheta: float, phi: float, action: np.ndarray, previous: np.ndarray,
-              w: RewardWeights) -> float:
-    """The bracket of the reward (≥ 0) for one decision step."""
+def step_cost(dnz: ArrayLike, dh_m: ArrayLike, dtheta: ArrayLike, phi: ArrayLike, action: np.ndarray,
+              previous: np.ndarray, w: RewardWeights) -> ArrayLike:
+    """The bracket of the reward (≥ 0): of one decision step (scalars, actions ``(n,)``) or of many (arrays
+    ``(N,)``, actions ``(N, n)``)."""
     da = action - previous
     return (w.nz * dnz * dnz + w.altitude * (dh_m / ALT_SCALE_M) ** 2 + w.pitch * (dtheta / PITCH_SCALE) ** 2
-            + w.roll * (phi / ROLL_SCALE) ** 2 + w.control * float(action @ action) + w.control_rate * float(da @ da))
+            + w.roll * (phi / ROLL_SCALE) ** 2 + w.control * (action * action).sum(axis=-1)
+            + w.control_rate * (da * da).sum(axis=-1))
+
+
+def termination_reasons(nz: ArrayLike, alpha_t: ArrayLike, phi: ArrayLike, dh_m: ArrayLike,
+                        limits: Limits) -> np.ndarray:
+    """Why the episode ends at each state (an object array of the inputs' shape: a message, or None).
+
+    The checks in this order, the first that fails giving the message: load factor below and above its limits,
+    stall (α_total), bank, altitude loss.
+    """
+    alpha_deg, phi_deg, loss_ft = np.degrees(alpha_t), np.degrees(phi), -np.asarray(dh_m) / FT
+    failed = (nz < limits.nz_min, nz > limits.nz_max, alpha_deg > limits.alpha_max_deg,
+              abs(phi_deg) > limits.roll_max_deg, loss_ft > limits.altitude_loss_ft)
+    out = np.full(np.shape(nz), None, dtype=object)
+    ends = np.logical_or.reduce(failed)
+    if not np.any(ends):
+        return out
+    values = [np.ravel(v) for v in (nz, alpha_deg, phi_deg, loss_ft)]
+    flags = [np.ravel(f) for f in failed]
+    messages = (lambda v: f"load factor {v[0]:.2f} g below {limits.nz_min:g} g",
+                lambda v: f"load factor {v[0]:.2f} g above {limits.nz_max:g} g",
+                lambda v: f"stall: angle of attack {v[1]:.1f} deg above {limits.alpha_max_deg:g} deg",
+                lambda v: f"bank {v[2]:.1f} deg beyond {limits.roll_max_deg:g} deg",
+                lambda v: f"altitude loss {v[3]:.0f} ft above {limits.altitude_loss_ft:g} ft")
+    flat = out.reshape(-1)
+    for i in np.flatnonzero(np.ravel(ends)):
+        first = next(k for k in range(len(flags)) if flags[k][i])
+        flat[i] = messages[first]([float(v[i]) for v in values])
+    return out
 
 
 def termination_reason(nz: float, alpha_t: float, phi: float, dh_m: float, limits: Limits) -> str | None:
-    """Why the episode ends at this state, or None (the checks in this order)."""
-    if nz < limits.nz_min:
-        return f"load factor {nz:.2f} g below {limits.nz_min:g} g"
-    if nz > limits.nz_max:
-        return f"load factor {nz:.2f} g above {limits.nz_max:g} g"
-    if math.degrees(alpha_t) > limits.alpha_max_deg:
-        return f"stall: angle of attack {math.degrees(alpha_t):.1f} deg above {limits.alpha_max_deg:g} deg"
-    if abs(math.degrees(phi)) > limits.roll_max_deg:
-        return f"bank {math.degrees(phi):.1f} deg beyond {limits.roll_max_deg:g} deg"
-    if -dh_m / FT > limits.altitude_loss_ft:
-        return f"altitude loss {-dh_m / FT:.0f} ft above {limits.altitude_loss_ft:g} ft"
-    return None
+    """:func:`termination_reasons` of one state."""
+    return termination_reasons(nz, alpha_t, phi, dh_m, limits)[()]
