@@ -83,7 +83,8 @@ def test_reconstruction_against_truth(shipped) -> None:
     cz_true = np.interp(t, truth.time_s, truth.CZ_aero)
     r2 = 1 - np.sum((fr.CZ.to_numpy() - cz_true)[enc] ** 2) / np.sum((cz_true[enc] - cz_true[enc].mean()) ** 2)
     assert r2 >= 0.95, r2
-    # the pitching moment from twice-differentiated 4 Hz attitudes: measured R² 0.87 (the 0.95 goal is not met)
+    # the pitching moment from twice-differentiated 4 Hz attitudes: measured R² 0.88 (0.95 with gyros:
+    # tests/test_coefficients_jsbsim.py)
     cm_true = np.interp(t, truth.time_s, truth.Cm_aero)
     r2m = 1 - np.sum((fr.Cm.to_numpy() - cm_true)[enc] ** 2) / np.sum((cm_true[enc] - cm_true[enc].mean()) ** 2)
     assert r2m >= 0.8, r2m
@@ -111,7 +112,7 @@ def test_quasi_steady_derivatives_match_jsbsim(shipped) -> None:
         ("dryden", 23, {"severity": "light", "stick_fixed": True}, 150.0, 1.0),
         ("one-minus-cosine", 42, {"aoa_rate_hz": 1.0, "vane_bias_deg": -0.4}, 150.0, 1.0),
         ("one-minus-cosine", 55, {"stick_fixed": True, "rates": True}, 150.0, 1.0),  # gyros recorded
-        ("von-karman", 31, {}, None, 1.0),  # continuous turbulence, no calm air: measured ratio 0.91 (was 1.007)
+        ("von-karman", 31, {}, None, 1.0),  # continuous turbulence, no calm air: measured ratio 0.87 (was 1.007)
     ],
 )
 def test_generated_flights(
