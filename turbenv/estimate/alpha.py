@@ -28,7 +28,6 @@ from typing import Protocol
 import numpy as np
 import pandas as pd
 
-from turbenv.aero.aerodynamics import FuzzyAerodynamics
 from turbenv.estimate.timebase import gcv_scores, smooth_channel
 from turbenv.fdr.record import Channel
 
@@ -88,7 +87,7 @@ class LinearNormalForce:
 
 
 def best_fusion(
-    frame: pd.DataFrame, aero: FuzzyAerodynamics, vane: Channel, vane_bias: float
+    frame: pd.DataFrame, aero: NormalForceModel, vane: Channel, vane_bias: float
 ) -> tuple[FusedAlpha, str]:
     """The fusion through the fuzzy C_Z or through :class:`LinearNormalForce`, whichever has the lower GCV.
 
