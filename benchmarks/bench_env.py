@@ -11,9 +11,10 @@ lateral-directional derivatives, identified from a record without lateral motion
 seconds, so its figure includes many resets). Random full-range elevator ends many episodes early too.
 
 What bounds the env: a decision step integrates 5 substeps of the Lawson RK4 (20 plant evaluations, compiled
-together with the step's arithmetic, :func:`turbenv.envs.plant.plant_advance_rows`) plus one evaluation with the
-integrating factor; each evaluation runs the fuzzy models at 3 rows (7 with damping) and the 6-DOF right-hand
-side at 2 rows. ``--breakdown`` times those parts on their own.
+together with the step's arithmetic, :func:`turbenv.envs.plant.plant_advance`) plus one evaluation with the
+integrating factor; each evaluation runs the fuzzy models at 3 rows (7 with damping; the rows share the rule
+strengths, the three longitudinal models share them too) and the 6-DOF equations at 2 rows. The default
+variant's breakdown times those parts and the env's Python on their own.
 """
 
 from __future__ import annotations

@@ -9,10 +9,10 @@ spinning threads take the core other jobs need), and with one thread, each in it
 resident memory is reported). The references, measured in the same run by the same random-action loop: the
 single env and ``Pendulum-v1`` through ``gymnasium.make``.
 
-What bounds it: an aircraft-step is 21 evaluations of the fuzzy-model plant; stepping many aircraft per call
-(:func:`turbenv.envs.plant.plant_step_rows`) shares the per-call costs of the fuzzy models and of the 6-DOF
-right-hand side, leaving the per-row arithmetic (``--rows`` prints the cost per aircraft-step on one core by
-rows per call), then the per-env Python work of reward, termination and commands.
+What bounds it: an aircraft-step is 21 evaluations of the fuzzy-model plant, compiled and allocation-free
+(:func:`turbenv.envs.plant.plant_step_rows`, aircraft by aircraft; ``--rows`` prints its cost per
+aircraft-step on one thread with no Python around it), then the env's array work (observation, reward,
+termination, info) and the commands (one Python call per env and channel).
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ def batched_rate(n: int, threads: int | None, seconds: float, repeats: int) -> f
 
 
 def rows_cost(sizes: tuple[int, ...]) -> dict[str, float]:
-    """µs per aircraft-step of :func:`plant_step_rows` on one thread, by rows per call."""
+    """µs per aircraft-step of :func:`plant_step_rows` on one thread (no Python around it), by rows per call."""
     from turbenv.envs import kernel as K
     from turbenv.envs.plant import plant_step_rows
 
@@ -65,9 +65,9 @@ def rows_cost(sizes: tuple[int, ...]) -> dict[str, float]:
     for n in sizes:
         x, cmd, lam = np.tile(env.x, (n, 1)), np.tile(env.cmd, (n, 1)), np.zeros((n, K.N_AUG))
         winds, pieces = np.ascontiguousarray(np.broadcast_to(table, (n, *table.shape))), np.full(n, table.shape[0])
-        aux, t = np.empty((n, K.N_AUX)), np.zeros(n)
+        aux, t, x_out, ok = np.empty((n, K.N_AUX)), np.zeros(n), np.empty((n, K.N_AUG)), np.zeros(n, dtype=bool)
         call = partial(plant_step_rows, t, t + env.dt, x, cmd, lam, env.h, env.substeps, plant.prm, winds, pieces,
-                       0.0, env.wind_dt, plant.atm, plant.floats, plant.ints, aux)
+                       0.0, env.wind_dt, plant.atm, plant.floats, plant.ints, K.workspace(plant.ints), x_out, aux, ok)
         call()
         reps = max(3, 2000 // n)
         start = time.perf_counter()

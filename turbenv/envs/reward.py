@@ -87,8 +87,8 @@ def termination_reasons(nz: ArrayLike, alpha_t: ArrayLike, phi: ArrayLike, dh_m:
     failed = (nz < limits.nz_min, nz > limits.nz_max, alpha_deg > limits.alpha_max_deg,
               abs(phi_deg) > limits.roll_max_deg, loss_ft > limits.altitude_loss_ft)
     out = np.full(np.shape(nz), None, dtype=object)
-    ends = np.logical_or.reduce(failed)
-    if not np.any(ends):
+    ends = failed[0] | failed[1] | failed[2] | failed[3] | failed[4]
+    if not ends.any():
         return out
     values = [np.ravel(v) for v in (nz, alpha_deg, phi_deg, loss_ft)]
     flags = [np.ravel(f) for f in failed]
