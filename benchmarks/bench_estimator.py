@@ -1,9 +1,9 @@
 """Estimator speed and memory on a 1-hour 8 Hz record (issue: ≤ 10 s on one core).
 
 The record is a JSBSim flight (``dryden`` moderate turbulence, the ``jsbsim`` extra) or, with
-``--source kinematic``, the kinematically exact test flight. Prints the wall time of each stage, the peak
-resident memory, and -- as the in-run reference that makes the figure comparable across machines -- the
-time pandas takes to parse the same CSV.
+``--source kinematic``, the kinematically exact test flight. Prints the wall time of each stage (and the CPU
+time of the whole estimate), the peak resident memory, and -- as the in-run reference that makes the figure
+comparable across machines -- the time pandas takes to parse the same CSV.
 
     python benchmarks/bench_estimator.py [--duration 3600] [--source jsbsim|kinematic]
 """
@@ -70,16 +70,19 @@ def main() -> None:
             t0 = time.perf_counter()
             fit_aerodynamics(rec)
             t_fit = time.perf_counter() - t0
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         est = estimate_wind(record, aircraft, EstimateConfig(method="3"))
-        t_est = time.perf_counter() - t0
+        t_est, c_est = time.perf_counter() - t0, time.process_time() - c0
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(f"record: {args.source}, {args.duration:.0f} s at 8 Hz = {len(record.time_s)} rows (made in {t_make:.1f} s)")
     print(f"machine: {os.cpu_count()} cores; one core used by the estimator")
     print(f"read_fdr                 {t_read:7.2f} s")
     print(f"reconstruct (steps 1-4)  {t_rec:7.2f} s")
     print(f"fit 6 fuzzy models       {t_fit:7.2f} s")
-    print(f"estimate_wind, all steps {t_est:7.2f} s   (target <= 10 s for 1 h; notes: {len(est.reconstruction.notes)})")
+    print(f"estimate_wind, all steps {t_est:7.2f} s   (target <= 10 s for 1 h on one core; notes: "
+          f"{len(est.reconstruction.notes)})")
+    print(f"  its CPU time           {c_est:7.2f} s   (what the core spent: the wall time above also holds the waits "
+          f"of a loaded machine; load average {os.getloadavg()[0]:.1f})")
     print(f"peak resident memory     {peak_mb:7.0f} MB")
     print(f"reference: pandas.read_csv of the same file {t_ref:.3f} s -> estimate = {t_est / t_ref:.0f} x read_csv")
 
