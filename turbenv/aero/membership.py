@@ -23,8 +23,9 @@ from __future__ import annotations
 
 import itertools
 
-import numba
 import numpy as np
+
+from turbenv.dynamics._jit import njit_cached
 
 MEMBERSHIP_KINDS: dict[str, int] = {"triangular": 0, "gaussian": 1}
 """The membership kinds and their kernel codes."""
@@ -58,7 +59,7 @@ def pack_centres(centres: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return packed, counts
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@njit_cached(always=True, nogil=True, inline="always")
 def _memberships(z: float, c: np.ndarray, m: int, kind: int, width: float, out: np.ndarray) -> None:
     """Memberships of one standardised value ``z`` in the ``m`` MFs centred at ``c[:m]``, into ``out[:m]``."""
     for j in range(m):
@@ -93,7 +94,7 @@ def _memberships(z: float, c: np.ndarray, m: int, kind: int, width: float, out: 
         out[j] /= total
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@njit_cached(always=True, nogil=True, inline="always")
 def row_features(x, mean, scale, premise, centres, counts, kind, width, rules, mu, z1, phi) -> None:
     """Standardised inputs ``z1 = [1, z]`` and normalised rule strengths ``phi`` of one raw input row ``x``."""
     d = x.shape[0]
@@ -126,7 +127,7 @@ def row_features(x, mean, scale, premise, centres, counts, kind, width, rules, m
     phi[best] = 1.0
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@njit_cached(always=True, nogil=True, inline="always")
 def row_output(z1: np.ndarray, phi: np.ndarray, coef: np.ndarray) -> float:
     """The model output for one row: the strength-weighted mean of the rules' linear functions."""
     y = 0.0
@@ -140,7 +141,7 @@ def row_output(z1: np.ndarray, phi: np.ndarray, coef: np.ndarray) -> float:
     return y
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@njit_cached(always=True, nogil=True, inline="always")
 def output_varied(x, k, value, mean, scale, premise, centres, counts, kind, width, rules, coef, z1, phi, mu, z1v,
                   phiv) -> float:
     """The output at the row ``x`` with input ``k`` set to ``value``, given ``z1, phi`` of ``x`` itself.
@@ -163,7 +164,7 @@ def output_varied(x, k, value, mean, scale, premise, centres, counts, kind, widt
     return row_output(z1v, phi, coef)
 
 
-@numba.njit(cache=True, nogil=True)
+@njit_cached(always=True, nogil=True)
 def features(X, mean, scale, premise, centres, counts, kind, width, rules):
     """``(z1, phi)`` for every row of the raw input matrix ``X``: shapes ``(n, d + 1)`` and ``(n, rules)``."""
     n, d = X.shape
@@ -175,7 +176,7 @@ def features(X, mean, scale, premise, centres, counts, kind, width, rules):
     return z1, phi
 
 
-@numba.njit(cache=True, nogil=True)
+@njit_cached(always=True, nogil=True)
 def evaluate(X, mean, scale, premise, centres, counts, kind, width, rules, coef):
     """The model output for every row of the raw input matrix ``X``, shape ``(n,)``."""
     n, d = X.shape
@@ -189,7 +190,7 @@ def evaluate(X, mean, scale, premise, centres, counts, kind, width, rules, coef)
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@njit_cached(always=True, nogil=True)
 def central_difference(X, k, h, mean, scale, premise, centres, counts, kind, width, rules, coef):
     """``(f(x + h e_k) - f(x - h e_k)) / (x_k+ - x_k-)`` for every row of ``X``, shape ``(n,)``."""
     n, d = X.shape

@@ -23,20 +23,14 @@ import numpy as np
 from turbenv.aero.aerodynamics import COEFFICIENTS, FuzzyAerodynamics
 from turbenv.aero.fuzzy import FuzzyModel
 from turbenv.aero.membership import evaluate, output_varied, row_features, row_output
-from turbenv.dynamics._jit import HAVE_NUMBA, F, maybe_njit
+from turbenv.dynamics._jit import F, maybe_njit, njit_cached
 
-if HAVE_NUMBA:
-    import numba
 
-    def inline_njit(func: F) -> F:
-        """``numba.njit(cache=True, inline="always")``: compiled into its callers (numba IR), so that the model
-        tuple and buffers it is handed are not call arguments (measured: 1.4x per plant evaluation)."""
-        return numba.njit(cache=True, inline="always")(func)
-else:  # pragma: no cover - the pure-numpy path
-
-    def inline_njit(func: F) -> F:
-        """The function itself."""
-        return func
+def inline_njit(func: F) -> F:
+    """``numba.njit(cache=True, inline="always")``: compiled into its callers (numba IR), so that the model tuple
+    and buffers it is handed are not call arguments (measured: 1.4x per plant evaluation); without numba, the
+    function itself."""
+    return njit_cached(func, inline="always")
 
 PACK_ORDER: tuple[str, ...] = ("CX", "CZ", "Cm", "CY", "Cl", "Cn")
 """Model order in the pack: the longitudinal models first (indices 0-2), then the lateral ones (3-5)."""

@@ -49,7 +49,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from turbenv.dynamics._jit import HAVE_NUMBA
+from turbenv.dynamics._jit import HAVE_NUMBA, njit_cached
 from turbenv.envs import kernel as K
 from turbenv.envs.plant import plant_step_rows
 from turbenv.envs.plunge import TurbulencePlungeEnv
@@ -60,14 +60,13 @@ if HAVE_NUMBA:
     from numba import prange
 
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # read when numba's OpenMP threads start (module text)
-
-    def _parallel(func):
-        return numba.njit(parallel=True, cache=True)(func)
 else:  # pragma: no cover - the pure-numpy path
     prange = range
 
-    def _parallel(func):
-        return func
+
+def _parallel(func):
+    """``numba.njit(parallel=True, cache=True)`` (the function itself without numba)."""
+    return njit_cached(func, parallel=True)
 
 
 @_parallel
