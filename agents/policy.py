@@ -15,8 +15,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-#: stable-baselines3 algorithms the adapter can load
-SB3_ALGORITHMS = ("ppo", "sac", "td3", "a2c", "ddpg")
+from turbenv.sb3_models import SB3_ALGORITHMS, NotAModelError, load_sb3_model
 
 
 @runtime_checkable
@@ -107,8 +106,6 @@ class SB3Policy:
         """
         import json
 
-        import stable_baselines3 as sb3
-
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"{path}: no such model file")
@@ -117,15 +114,11 @@ class SB3Policy:
             names = [json.loads(info.read_text())["algo"]] if info.is_file() else list(SB3_ALGORITHMS)
         else:
             names = [algo]
-        errors = []
-        for algo_name in names:
-            try:
-                model = getattr(sb3, algo_name.upper()).load(str(path), device="cpu")
-                break
-            except Exception as exc:  # any failure means "not this algorithm"
-                errors.append(f"{algo_name}: {type(exc).__name__}: {exc}")
-        else:
-            raise ValueError(f"{path}: not a stable-baselines3 model of {'/'.join(names)} ({'; '.join(errors)})")
+        try:
+            model = load_sb3_model(path, names)
+        except NotAModelError as exc:
+            errors = "; ".join(f"{name}: {type(e).__name__}: {e}" for name, e in exc.failures)
+            raise ValueError(f"{path}: not a stable-baselines3 model of {'/'.join(names)} ({errors})") from None
         stats = vecnormalize_path(path)
         obs_rms, clip_obs, eps = None, 10.0, 1e-8
         if stats is not None:

@@ -10,8 +10,7 @@ import click
 import numpy as np
 
 from turbenv.errors import InputError
-
-ALGORITHMS = ("ppo", "sac", "td3", "a2c", "ddpg")
+from turbenv.sb3_models import SB3_ALGORITHMS, NotAModelError, load_sb3_model
 
 
 def load_policy(path: Path, env: Any, algo: str) -> Callable[[np.ndarray], np.ndarray]:
@@ -19,19 +18,14 @@ def load_policy(path: Path, env: Any, algo: str) -> Callable[[np.ndarray], np.nd
     if not path.is_file():
         raise InputError("the policy file does not exist", path)
     try:
-        import stable_baselines3 as sb3
+        import stable_baselines3  # noqa: F401 - the extra must be installed
     except ImportError as exc:
         raise click.ClickException("a policy file needs stable-baselines3: pip install 'turbenv[rl]'") from exc
-    names = ALGORITHMS if algo == "auto" else (algo,)
-    errors = []
-    for name in names:
-        try:
-            model = getattr(sb3, name.upper()).load(str(path), device="cpu")
-            break
-        except Exception as exc:  # any failure means "not this algorithm"
-            errors.append(f"{name}: {type(exc).__name__}")
-    else:
-        raise InputError(f"not a stable-baselines3 model of {'/'.join(names)} ({'; '.join(errors)})", path)
+    names = SB3_ALGORITHMS if algo == "auto" else (algo,)
+    try:
+        model = load_sb3_model(path, names)
+    except NotAModelError as exc:
+        raise InputError(f"not a stable-baselines3 model of {'/'.join(names)} ({exc})", path) from None
     for what in ("observation_space", "action_space"):
         theirs, ours = getattr(model, what).shape, getattr(env, what).shape
         if theirs != ours:
@@ -73,7 +67,7 @@ def run_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], seed: int,
 @click.argument("wind", type=click.Path(dir_okay=False))
 @click.option("--policy", default="zero", show_default=True,
               help="zero (hold the trim), random (uniform actions), or PATH.zip (a stable-baselines3 model).")
-@click.option("--algo", type=click.Choice(["auto", *ALGORITHMS]), default="auto", show_default=True,
+@click.option("--algo", type=click.Choice(["auto", *SB3_ALGORITHMS]), default="auto", show_default=True,
               help="Algorithm of a policy file (auto: try each).")
 @click.option("--model", "model_path", type=click.Path(dir_okay=False), default=None,
               help="Fuzzy-model file (default: the shipped flight's).")
