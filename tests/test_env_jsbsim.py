@@ -29,20 +29,7 @@ from turbenv.synth.state import FT  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import sim_to_sim  # noqa: E402
-
-
-def rollout(env: TurbulencePlungeEnv, actions: np.ndarray, **reset) -> tuple[np.ndarray, list[dict], np.ndarray]:
-    """Observations, infos and augmented states after each action (stops at the episode's end)."""
-    obs, info = env.reset(**reset)
-    out, infos, states = [obs], [info], [env.x.copy()]
-    for a in actions:
-        obs, _, terminated, truncated, info = env.step(a)
-        out.append(obs)
-        infos.append(info)
-        states.append(env.x.copy())
-        if terminated or truncated:
-            break
-    return np.array(out), infos, np.array(states)
+from _env_rollout import rollout  # noqa: E402
 
 
 @pytest.fixture(scope="module")

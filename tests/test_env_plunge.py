@@ -13,6 +13,7 @@ from pathlib import Path
 import gymnasium
 import numpy as np
 import pytest
+from _env_rollout import rollout
 from scipy.interpolate import CubicSpline
 from scipy.optimize import curve_fit
 
@@ -41,20 +42,6 @@ def aero() -> FuzzyAerodynamics:
 
 def make(aero: FuzzyAerodynamics, **kwargs) -> TurbulencePlungeEnv:
     return TurbulencePlungeEnv(model=aero, wind_files=kwargs.pop("wind_files", WIND), **kwargs)
-
-
-def rollout(env: TurbulencePlungeEnv, actions: np.ndarray, **reset) -> tuple[np.ndarray, list[dict], np.ndarray]:
-    """Observations, infos and augmented states after each action (stops at the episode's end)."""
-    obs, info = env.reset(**reset)
-    out, infos, states = [obs], [info], [env.x.copy()]
-    for a in actions:
-        obs, _, terminated, truncated, info = env.step(a)
-        out.append(obs)
-        infos.append(info)
-        states.append(env.x.copy())
-        if terminated or truncated:
-            break
-    return np.array(out), infos, np.array(states)
 
 
 # ---------------------------------------------------------------------------------------------- API
