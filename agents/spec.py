@@ -10,7 +10,8 @@ quantities): from each step's reward it subtracts
 
 - ``peak_weight ×`` the growth of the episode's largest |Δn_z| (g) in that step: the sum over an episode is
   ``peak_weight ×`` the episode's peak, the quantity of the evaluation table;
-- ``band_weight × max(0, |Δh| / band_ft − 1)²``: a penalty outside the ±150 ft altitude band only.
+- ``band_weight × max(0, |Δh| / band_ft − 1)²``: a penalty outside the ±``band_ft`` altitude band only (150 ft,
+  the goal's band, by default; a narrower band makes the penalty start before the limit).
 """
 
 from __future__ import annotations

@@ -297,11 +297,13 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
 @click.option("--peak-weight", type=float, default=0.0, show_default=True,
               help="Reward shaping: weight on the growth of the episode's peak |dnz| (g).")
 @click.option("--band-weight", type=float, default=0.0, show_default=True,
-              help="Reward shaping: weight on (|dh|/150 ft - 1)^2 outside the altitude band.")
+              help="Reward shaping: weight on (|dh|/band - 1)^2 outside the altitude band.")
+@click.option("--band-ft", type=click.FloatRange(min=0.0, min_open=True), default=150.0, show_default=True,
+              help="Reward shaping: half-width of the altitude band, ft (below 150: the term starts before the limit).")
 def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, checkpoint_every: int,
          eval_every: int, winds: str | None, vec: str, reward_weight: tuple[str, ...], frame_stack: int,
          residual: str | None, residual_scale: float, preview_s: float, preview_points: int, peak_weight: float,
-         band_weight: float) -> None:
+         band_weight: float, band_ft: float) -> None:
     """Train a stable-baselines3 agent on the plunge env (see the module docstring for what is written)."""
     weights = {}
     for item in reward_weight:
@@ -312,7 +314,7 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
             sep = ""
         if not sep:
             raise click.BadParameter(f"{item!r} is not NAME=VALUE", param_hint="--reward-weight")
-    agent = AgentSpec(residual, residual_scale, preview_s, preview_points, peak_weight, band_weight)
+    agent = AgentSpec(residual, residual_scale, preview_s, preview_points, peak_weight, band_weight, band_ft)
     t0 = time.perf_counter()
     model = train(algo, steps, seed, Path(out), n_envs, resume, checkpoint_every, eval_every, winds, vec,
                   weights or None, frame_stack, agent)

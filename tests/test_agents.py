@@ -356,6 +356,43 @@ def test_shaped_reward_sums_to_the_peak_and_spares_the_band(env: gymnasium.Env) 
     np.testing.assert_array_equal(inside, base)
 
 
+def test_band_term_starts_at_band_ft(env: gymnasium.Env, monkeypatch: pytest.MonkeyPatch) -> None:
+    from click.testing import CliRunner
+
+    from agents import train as train_module
+    from agents.observation import FT
+    from agents.spec import AgentSpec, ShapedReward
+
+    base, _ = _rewards(env)
+    narrow, _ = _rewards(ShapedReward(env, band_weight=0.5, band_ft=2.0))  # a 2 ft band: left within seconds
+    omap = ObservationMap.from_env(env)
+    obs, _ = env.reset(seed=0)
+    expected = []
+    for k in range(len(base)):
+        obs, *_ = env.step(np.array([0.3 * np.sin(0.2 * k)], dtype=np.float32))
+        expected.append(0.5 * max(0.0, abs(omap.get(obs, "altitude_dev")) / (2.0 * FT) - 1.0) ** 2)
+    np.testing.assert_allclose(base - narrow, expected, rtol=1e-9, atol=1e-12)
+    assert max(expected) > 0.0
+    # the CLI records the band in the run's spec
+    seen: dict[str, AgentSpec] = {}
+
+    def fake_train(*args: object, **kwargs: object) -> _Steps:
+        seen["agent"] = args[-1]
+        return _Steps()
+
+    monkeypatch.setattr(train_module, "train", fake_train)
+    result = CliRunner().invoke(train_module.main, ["--steps", "10", "--out", "unused", "--band-weight", "0.3",
+                                                    "--band-ft", "110"])
+    assert result.exit_code == 0, result.output
+    assert seen["agent"].band_ft == 110.0 and seen["agent"].band_weight == 0.3
+
+
+class _Steps:
+    """What ``agents.train.main`` reads of a trained model."""
+
+    num_timesteps = 10
+
+
 def _rewards(env: gymnasium.Env, steps: int = 120) -> tuple[np.ndarray, np.ndarray]:
     """Rewards of a fixed elevator sine, and Δn_z from the reset on (g)."""
     omap = ObservationMap.from_env(env)
