@@ -51,6 +51,62 @@ def test_nonlinear_function_held_out_r2(membership: str) -> None:
     assert linear["r2_test"] < 0.95  # measured 0.62: the premise memberships are what capture sin(2a)
 
 
+def test_held_out_score_against_a_noise_free_reference() -> None:
+    """A target with noise as large as its signal: its own R² is bounded near 0.5, the model's against the
+    noise-free function is not (the model averages the noise out)."""
+    X, y = analytic(6000, seed=3, noise=0.8)
+    _, clean = analytic(6000, seed=3)
+    result = blocked_holdout(X, y, lambda: FuzzyModel(NAMES, membership="gaussian"), reference=clean)
+    assert result["r2_test"] < 0.6  # measured 0.455
+    assert result["r2_test_reference"] > 0.97, result["r2_test_reference"]  # measured 0.995
+    assert np.isnan(blocked_holdout(X, y, lambda: FuzzyModel(NAMES))["r2_test_reference"])
+    with pytest.raises(ValueError, match="one value per row"):
+        blocked_holdout(X, y, lambda: FuzzyModel(NAMES), reference=clean[:-1])
+
+
+def _collinear_noisy(seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """y = 2a + b + 0.5c + 0.3 sin 2a with b mostly a (collinear, as q̄ and δe follow α in level flight); a is
+    observed with noise of 15 % of its spread, and an instrument sees 0.7 a with independent small noise."""
+    rng = np.random.default_rng(seed)
+    n = 4000
+    a = np.cumsum(rng.normal(size=n)) * 0.05
+    a -= a.mean()
+    b = 0.8 * a + 0.2 * rng.normal(size=n)
+    c = rng.uniform(-1, 1, n)
+    y = 2.0 * a + b + 0.5 * c + 0.3 * np.sin(2 * a) + 0.01 * rng.normal(size=n)
+    noisy = np.column_stack([a + rng.normal(0, 0.15 * a.std(), n), b, c])
+    inst = np.column_stack([0.7 * a + rng.normal(0, 0.05 * a.std(), n), b, c])
+    return np.column_stack([a, b, c]), noisy, inst, y
+
+
+@pytest.mark.parametrize("seed", [0, 2, 3])
+def test_instrumental_variables_undo_the_attenuation_of_a_noisy_input(seed: int) -> None:
+    _, noisy, inst, y = _collinear_noisy(seed)
+    origin = np.zeros((1, 3))
+    fits = {}
+    for premise in ({"a": 5}, {}):
+        for how, kw in (("ols", {}), ("iv", {"instruments": inst})):
+            model = FuzzyModel(NAMES, premise, membership="gaussian").fit(noisy, y, **kw)
+            fits[how, bool(premise)] = (model.derivative(origin, "a")[0], model.derivative(origin, "b")[0])
+    # true slopes at the origin: dy/da = 2 + 0.6 = 2.6, dy/db = 1. Measured (seeds 0, 2, 3): fuzzy dy/da
+    # OLS 1.20 / 1.50 / 1.73, IV 2.50 / 2.30 / 2.58; linear dy/db OLS 2.12 / 2.25 / 1.65, IV 1.02 / 1.03 / 0.97
+    assert fits["ols", True][0] < 2.0
+    assert fits["iv", True][0] == pytest.approx(2.6, rel=0.15)
+    assert fits["ols", False][1] > 1.25
+    assert fits["iv", False][1] == pytest.approx(1.0, rel=0.05)
+
+
+def test_instruments_equal_to_the_inputs_give_least_squares() -> None:
+    X, _, _, y = _collinear_noisy(2)
+    for ridge in (None, 1e-3, 1.0):
+        ols = FuzzyModel(NAMES, {"a": 5}, membership="gaussian", ridge=ridge).fit(X, y)
+        iv = FuzzyModel(NAMES, {"a": 5}, membership="gaussian", ridge=ridge).fit(X, y, instruments=X)
+        assert iv.ridge_ == ols.ridge_
+        np.testing.assert_allclose(iv.predict(X), ols.predict(X), atol=1e-5)
+    with pytest.raises(ValueError, match="shape"):
+        FuzzyModel(NAMES).fit(X, y, instruments=X[:, :2])
+
+
 def test_smooth_model_derivatives_match_analytic_partials() -> None:
     X, y = analytic(6000, seed=1)
     model = FuzzyModel(NAMES, {"a": 7}, membership="gaussian").fit(X, y)

@@ -212,7 +212,7 @@ class FuzzyModel:
         return arr
 
     # ------------------------------------------------------------------------------------------- fit
-    def fit(self, X: ArrayLike, y: Any, sample_weight: Any = None) -> FuzzyModel:
+    def fit(self, X: ArrayLike, y: Any, sample_weight: Any = None, instruments: ArrayLike | None = None) -> FuzzyModel:
         """Fit the model to the rows of ``X`` (in time order: the cross-validation blocks are contiguous).
 
         Parameters
@@ -223,6 +223,9 @@ class FuzzyModel:
             ``(n,)`` targets.
         sample_weight
             ``(n,)`` non-negative weights (rows of weight 0 take no part), default all 1.
+        instruments
+            Optional ``(n, d)``, as ``X`` with noisy inputs replaced by independent measurements of them: the
+            coefficients are then fitted by instrumental variables (:mod:`turbenv.aero.ridge`).
 
         Returns
         -------
@@ -257,7 +260,15 @@ class FuzzyModel:
             rules = rules[keep]
             self._set_state(mean, scale, centres, rules, np.zeros((len(rules), X.shape[1] + 1)))
             z1, phi = features(X, *self._args[:-1])
-        theta, self.ridge_, self.cv_mse_ = fit_ridge(z1, phi, y, w, self.ridge, self.cv_folds, self.ridge_grid)
+        inst = None
+        if instruments is not None:
+            Z = self._matrix(instruments, "fit (instruments)")
+            self._check_finite(Z, "fit (instruments)")
+            if Z.shape != X.shape:
+                raise ValueError(f"fit: instruments must have the shape of X {X.shape}, got {Z.shape}")
+            inst = features(Z, *self._args[:-1])
+        theta, self.ridge_, self.cv_mse_ = fit_ridge(z1, phi, y, w, self.ridge, self.cv_folds, self.ridge_grid,
+                                                     inst)
         self._set_state(mean, scale, centres, rules, theta)
         self.n_samples_ = int(np.count_nonzero(w))
         return self

@@ -18,6 +18,14 @@ is linear in the data, so the result is the same, but a target linear in the inp
 rounding error rather than to the normal equations' squared condition number. Cross-validation
 accumulates the Gram matrix of each contiguous time block once; a fold's training matrix is the total less
 its block.
+
+**Instrumental variables.** Noise in an input biases least squares (errors-in-variables: a noisy α attenuates
+C_Zα and C_mα, and more so the more α is explained by the other inputs). Given *instruments* -- the same inputs
+with the noisy ones replaced by another measurement of them whose errors are independent (e.g. α from the
+normal acceleration, which needs no vane) -- the normal equations are taken with the instrument design on the
+left: ``D_Z' W D theta = D_Z' W y`` (Söderström & Stoica's instrumental-variable method). The instrument's scale
+does not matter, only its correlation with the input. The equations are no longer symmetric: each ridge of the
+path is one dense solve of the (global, departures) system instead of the eigendecomposition.
 """
 
 from __future__ import annotations
@@ -66,6 +74,37 @@ def normal_equations(z1: np.ndarray, phi: np.ndarray, y: np.ndarray, w: np.ndarr
     return NormalEquations(design.T @ design, design.T @ (root * y), float(w.sum()))
 
 
+def cross_equations(
+    z1: np.ndarray, phi: np.ndarray, zi1: np.ndarray, phii: np.ndarray, y: np.ndarray, w: np.ndarray
+) -> NormalEquations:
+    """Instrumental-variable normal equations ``D_Z'WD``, ``D_Z'Wy`` (``zi1``, ``phii``: the instruments' rows)."""
+    design = design_rows(z1, phi)
+    inst = design_rows(zi1, phii) * w[:, None]
+    return NormalEquations(inst.T @ design, inst.T @ y, float(w.sum()))
+
+
+def ridge_path_iv(eq: NormalEquations, n_rules: int, ridges: np.ndarray) -> np.ndarray:
+    """As :func:`ridge_path` for non-symmetric (instrumental-variable) equations: one dense solve per ridge.
+
+    Unknowns ``beta`` and ``delta_r``; the rule equations are ``sum_r' C[r, r'] (beta + delta_r') + ridge
+    delta_r = c_r`` and their sum over ``r`` the global one, as the stationarity conditions of the symmetric
+    objective read (they imply ``sum_r delta_r = 0``).
+    """
+    ridges = np.asarray(ridges, dtype=float)
+    c = eq.gram / eq.weight
+    cr = eq.rhs / eq.weight
+    p0 = c.shape[0] // n_rules
+    blocks = c.reshape(n_rules, p0, n_rules, p0)
+    top = np.hstack([blocks.sum(axis=(0, 2)), blocks.sum(axis=0).reshape(p0, n_rules * p0)])
+    rhs = np.concatenate([cr.reshape(n_rules, p0).sum(axis=0), cr])
+    out = np.empty((n_rules, p0, len(ridges)))
+    for k, ridge in enumerate(ridges):
+        bottom = np.hstack([blocks.sum(axis=2).reshape(n_rules * p0, p0), c + ridge * np.eye(n_rules * p0)])
+        sol = np.linalg.lstsq(np.vstack([top, bottom]), rhs, rcond=None)[0]
+        out[:, :, k] = sol[p0:].reshape(n_rules, p0) + sol[:p0]
+    return out
+
+
 def _pinv_sym(a: np.ndarray) -> np.ndarray:
     """Pseudo-inverse of a symmetric positive semi-definite matrix."""
     s, v = np.linalg.eigh(a)
@@ -101,12 +140,15 @@ def fit_ridge(
     ridge: float | None,
     folds: int,
     ridges: np.ndarray = DEFAULT_RIDGE_GRID,
+    instruments: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, float, np.ndarray | None]:
     """Fit the rule coefficients, choosing the ridge by time-blocked cross-validation unless it is given.
 
     The folds are ``folds`` contiguous blocks of rows in their given (time) order; nothing is shuffled.
     Each block's normal equations are accumulated once; fold ``k`` trains on the total less block ``k``
-    and is scored on block ``k`` for every ridge at once.
+    and is scored on block ``k`` for every ridge at once. ``instruments`` = ``(zi1, phii)``, the instruments'
+    rows as ``z1``, ``phi``, fits by instrumental variables (module docstring); the folds still score the
+    prediction of ``y`` from ``z1``, ``phi``.
 
     Returns
     -------
@@ -119,10 +161,19 @@ def fit_ridge(
     """
     n_rules = phi.shape[1]
     root = np.sqrt(w)
-    base = np.linalg.lstsq(z1 * root[:, None], y * root, rcond=None)[0]
+    if instruments is None:
+        base = np.linalg.lstsq(z1 * root[:, None], y * root, rcond=None)[0]
+    else:
+        zi1, phii = instruments
+        base = np.linalg.lstsq((zi1 * w[:, None]).T @ z1, (zi1 * w[:, None]).T @ y, rcond=None)[0]
     y = y - z1 @ base  # fit the departure from the global linear model (see the module docstring)
     blocks = contiguous_blocks(len(y), 1 if ridge is not None else folds)
-    parts = [normal_equations(z1[a:b], phi[a:b], y[a:b], w[a:b]) for a, b in blocks]
+    if instruments is None:
+        parts = [normal_equations(z1[a:b], phi[a:b], y[a:b], w[a:b]) for a, b in blocks]
+        path = ridge_path
+    else:
+        parts = [cross_equations(z1[a:b], phi[a:b], zi1[a:b], phii[a:b], y[a:b], w[a:b]) for a, b in blocks]
+        path = ridge_path_iv
     total = sum(parts[1:], parts[0])
     cv_mse = None
     if ridge is None:
@@ -131,10 +182,10 @@ def fit_ridge(
             train = total - part
             if train.weight <= 0.0:
                 raise ValueError("a cross-validation fold has no training weight; use fewer folds")
-            theta = ridge_path(train, n_rules, ridges).reshape(-1, len(ridges))
+            theta = path(train, n_rules, ridges).reshape(-1, len(ridges))
             resid = y[a:b, None] - design_rows(z1[a:b], phi[a:b]) @ theta
             sse += w[a:b] @ resid**2
         cv_mse = sse / total.weight
         ridge = float(ridges[int(np.argmin(cv_mse))])
-    theta = ridge_path(total, n_rules, np.array([ridge]))[:, :, 0] + base
+    theta = path(total, n_rules, np.array([ridge]))[:, :, 0] + base
     return theta, ridge, cv_mse
