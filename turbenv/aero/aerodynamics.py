@@ -92,6 +92,8 @@ class FuzzyAerodynamics:
         metadata: dict[str, Any] | None = None,
         quasi_steady: bool = False,
         holdout: bool = True,
+        reference: pd.DataFrame | None = None,
+        instruments: pd.DataFrame | None = None,
     ) -> FuzzyAerodynamics:
         """Fit the six models on ``frame`` (columns :data:`ALL_INPUTS` and the coefficients), rows ``rows``.
 
@@ -102,22 +104,35 @@ class FuzzyAerodynamics:
         splits the α effect arbitrarily between them (Klein & Morelli's combined q/α̇ derivative problem).
         ``quasi_steady=True`` freezes all of them: the models then give the quasi-steady derivatives that a
         stability-derivative table (or JSBSim's) lists. ``holdout=False`` skips the held-out scores (NaN).
+        ``reference`` (rows as ``frame``; any of the coefficient columns) scores the held-out predictions
+        against a noise-free reference too (``r2_test_reference``, see :func:`blocked_holdout`).
+        ``instruments`` (rows and columns as ``frame``, noisy inputs replaced by independent measurements of
+        them) fits every model by instrumental variables (:mod:`turbenv.aero.ridge`).
         """
         data = frame.iloc[rows] if rows is not None else frame
+        if reference is not None and rows is not None:
+            reference = reference.iloc[rows]
+        if instruments is not None and rows is not None:
+            instruments = instruments.iloc[rows]
         models, scores, frozen = {}, {}, {}
         for coef, names in COEFFICIENTS.items():
             X = inputs_matrix(data, names)
             y = data[coef].to_numpy()
+            Z = None if instruments is None else inputs_matrix(instruments, names)
             vif = variance_inflation(X)
             for k, name in enumerate(names):
                 if name in FREEZABLE and (quasi_steady or vif[k] > VIF_LIMIT):
                     X[:, k] = 0.0
+                    if Z is not None:
+                        Z[:, k] = 0.0
                     frozen.setdefault(coef, {})[name] = round(float(min(vif[k], 1e12)), 1)
+            ref = reference[coef].to_numpy() if reference is not None and coef in reference else None
             ho = (blocked_holdout(X, y, lambda names=names: _factory(names, n_alpha_mf, membership),
-                                  holdout_fraction=holdout_fraction) if holdout
-                  else {"r2_test": float("nan"), "r_test": float("nan")})
-            model = _factory(names, n_alpha_mf, membership).fit(X, y)
+                                  holdout_fraction=holdout_fraction, reference=ref, instruments=Z) if holdout
+                  else {"r2_test": float("nan"), "r_test": float("nan"), "r2_test_reference": float("nan")})
+            model = _factory(names, n_alpha_mf, membership).fit(X, y, instruments=Z)
             scores[coef] = {"r2_train": float(model.r2(X, y)), "r2_test": float(ho["r2_test"]),
+                            "r2_test_reference": float(ho["r2_test_reference"]),
                             "R_train": float(model.score(X, y)), "R_test": float(ho["r_test"]),
                             "n_samples": int(len(y))}
             models[coef] = model

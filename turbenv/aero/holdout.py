@@ -25,12 +25,24 @@ def multiple_correlation(r2: float) -> float:
     return float(np.sqrt(max(r2, 0.0))) if np.isfinite(r2) else float("nan")
 
 
+def holdout_blocks(n: int, holdout_fraction: float = 0.25, n_blocks: int = 4) -> list[tuple[int, int]]:
+    """The held-out ``(start, stop)`` row ranges of :func:`blocked_holdout`: the middle of each of ``n_blocks``."""
+    blocks = []
+    for a, b in contiguous_blocks(n, n_blocks):
+        length = max(1, round(holdout_fraction * (b - a)))
+        start = a + (b - a - length) // 2
+        blocks.append((start, start + length))
+    return blocks
+
+
 def blocked_holdout(
     X: ArrayLike,
     y: Any,
     model_factory: Callable[[], FuzzyModel],
     holdout_fraction: float = 0.25,
     n_blocks: int = 4,
+    reference: Any = None,
+    instruments: ArrayLike | None = None,
 ) -> dict[str, Any]:
     """Fit on most of a time series and score on ``n_blocks`` contiguous held-out blocks.
 
@@ -38,34 +50,45 @@ def blocked_holdout(
     held out, so the test data are contiguous stretches spread over the record, never scattered samples
     (neighbouring samples of a time series are nearly copies of each other).
 
+    ``reference`` (optional, one value per row) is what ``y`` measures, without its measurement noise -- on a
+    synthetic flight, the simulator's own coefficient treated like ``y``. The held-out predictions are then
+    also scored against it (``r2_test_reference``): ``r2_test`` is bounded by the noise of ``y`` itself, this
+    one is not. ``instruments`` (rows as ``X``) are passed to the model's ``fit``: the training rows' part.
+
     Returns
     -------
     dict
-        ``r2_train``, ``r2_test``, ``r_train``, ``r_test`` (multiple correlation), ``n_train``, ``n_test``,
-        ``test_blocks`` (list of ``(start, stop)`` row ranges) and the fitted ``model``.
+        ``r2_train``, ``r2_test``, ``r2_test_reference`` (NaN without a reference), ``r_train``, ``r_test``
+        (multiple correlation), ``n_train``, ``n_test``, ``test_blocks`` (list of ``(start, stop)`` row ranges)
+        and the fitted ``model``.
     """
     n = len(X)
     if not 0.0 < holdout_fraction < 1.0:
         raise ValueError(f"holdout_fraction must lie strictly between 0 and 1, got {holdout_fraction}")
     if n_blocks < 1 or n < 2 * n_blocks:
         raise ValueError(f"need n_blocks >= 1 and at least 2 rows per block, got {n_blocks} blocks, {n} rows")
+    blocks = holdout_blocks(n, holdout_fraction, n_blocks)
     test = np.zeros(n, dtype=bool)
-    blocks = []
-    for a, b in contiguous_blocks(n, n_blocks):
-        length = max(1, round(holdout_fraction * (b - a)))
-        start = a + (b - a - length) // 2
-        blocks.append((start, start + length))
-        test[start : start + length] = True
+    for start, stop in blocks:
+        test[start:stop] = True
 
     def rows(data: Any, mask: np.ndarray) -> Any:
         return data.iloc[mask] if isinstance(data, pd.DataFrame | pd.Series) else np.asarray(data)[mask]
 
-    model = model_factory().fit(rows(X, ~test), rows(y, ~test))
+    inst = {} if instruments is None else {"instruments": rows(instruments, ~test)}
+    model = model_factory().fit(rows(X, ~test), rows(y, ~test), **inst)
     r2_train = model.r2(rows(X, ~test), rows(y, ~test))
     r2_test = model.r2(rows(X, test), rows(y, test))
+    r2_ref = float("nan")
+    if reference is not None:
+        ref = np.asarray(reference, dtype=float)
+        if ref.shape != (n,):
+            raise ValueError(f"reference must have one value per row ({n}), got shape {ref.shape}")
+        r2_ref = r_squared(ref[test], model.predict(rows(X, test)))
     return {
         "r2_train": r2_train,
         "r2_test": r2_test,
+        "r2_test_reference": r2_ref,
         "r_train": multiple_correlation(r2_train),
         "r_test": multiple_correlation(r2_test),
         "n_train": int((~test).sum()),
