@@ -17,10 +17,10 @@ import pytest
 pytest.importorskip("jsbsim")
 
 from turbenv.aircraft import load_aircraft
-from turbenv.estimate.identify import fit_aerodynamics
+from turbenv.estimate.identify import fit_aerodynamics, fit_two_pass, trim_inputs
 from turbenv.estimate.integrate import DampingGains, damping_coefficients, run_method
 from turbenv.estimate.reconstruct import reconstruct
-from turbenv.estimate.validation import read_truth, validate_flight, wind_errors
+from turbenv.estimate.validation import read_truth, truth_coefficients, validate_flight, wind_errors
 from turbenv.estimate.wind import EstimateConfig, estimate_wind
 from turbenv.fdr import read_fdr
 from turbenv.paths import DEFAULT_FLIGHT
@@ -91,17 +91,72 @@ def test_reconstruction_against_truth(shipped) -> None:
 
 
 def test_quasi_steady_derivatives_match_jsbsim(shipped) -> None:
+    """As the estimator identifies them (two passes, α from the normal force as the vane's instrument): measured
+    C_Lα +1 %, C_mα -3 %, C_mδe +13 % of JSBSim's; least squares on the vane alone: -10 %, -15 %, -2 % (the vane's
+    noise attenuates the α derivatives: C_Lα is -7 to -18 % on the validation flights, +-5 % with the instrument;
+    benchmarks/validate_aero.py)."""
     record, aircraft, _, _ = shipped
     rec = reconstruct(record, aircraft)
-    aero = fit_aerodynamics(rec, quasi_steady=True)
-    fr = rec.frame
-    point = {c: np.array([float(np.median(fr[c].iloc[:400]))]) for c in fr.columns}
-    for k in ("alpha_dot", "q", "k1", "beta", "p", "r", "phi", "k2", "ail", "rud", "beta_dot"):
-        point[k] = np.zeros(1)
-    mine = {k: float(v[0]) for k, v in aero.stability_derivatives(point).items()}
     ref = json.loads((DEFAULT_FLIGHT / "meta.json").read_text())["derivatives_per_rad"]
+    pairs = (("CL_alpha", "CL_alpha"), ("Cm_alpha", "Cm_alpha"), ("Cm_elev", "Cm_de"))
+    for fit in (fit_two_pass, fit_aerodynamics):
+        aero = fit(rec, quasi_steady=True, holdout=False)
+        mine = {k: float(v[0]) for k, v in aero.stability_derivatives(trim_inputs(rec)).items()}
+        for ours, theirs in pairs:
+            assert mine[ours] == pytest.approx(ref[theirs], rel=0.20), (fit.__name__, ours, mine[ours], ref[theirs])
+        if fit is fit_two_pass:
+            assert mine["CL_alpha"] == pytest.approx(ref["CL_alpha"], rel=0.05)
+        else:
+            assert mine["CL_alpha"] < 0.95 * ref["CL_alpha"]  # the attenuation the instrument removes
+
+
+def test_held_out_models_against_jsbsim_coefficients(shipped) -> None:
+    """Held-out (time-blocked) R² of the fitted models against JSBSim's own coefficients treated alike: C_m
+    0.942 where the FDR-derived C_m it was fitted to is itself at 0.19 against JSBSim (the 4 Hz pitch
+    differentiated twice); benchmarks/validate_aero.py has every validation flight."""
+    record, aircraft, truth, _ = shipped
+    rec = reconstruct(record, aircraft)
+    aero = fit_two_pass(rec, reference=truth_coefficients(truth, rec.t, aircraft))
+    s = aero.scores
+    assert s["CZ"]["r2_test_reference"] >= 0.95, s["CZ"]  # measured 0.979 (0.984 against the FDR's C_Z)
+    assert s["Cm"]["r2_test_reference"] >= 0.9, s["Cm"]  # measured 0.942 (0.546 against the FDR's C_m)
+    assert s["Cm"]["r2_test"] < s["Cm"]["r2_test_reference"]
+
+
+def test_slow_vane_second_pass_fits_on_the_fused_alpha(tmp_path: Path) -> None:
+    """A 1 Hz vane: the first pass has only the vane's 160 instants (C_m against JSBSim 0.68, C_mα -42 %,
+    C_mδe -36 %); the second keeps C_Z there and fits the others on the 8 Hz clock with the fused α (measured C_m
+    0.948, derivatives +0.4 / -15.6 / -3.3 % of JSBSim's)."""
+    from turbenv.synth import fly, write_flight
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        write_flight(fly("cat-severe", 12, aoa_rate_hz=1.0, duration_s=160.0), tmp_path)
+    record, aircraft, truth = _load(tmp_path)
+    rec = reconstruct(record, aircraft)
+    aero = fit_two_pass(rec, reference=truth_coefficients(truth, rec.t, aircraft))
+    assert aero.scores["CZ"]["n_samples"] == 160  # C_Z on the vane's instants: not fitted to its own fusion
+    assert aero.scores["Cm"]["n_samples"] > 1000
+    assert aero.scores["Cm"]["r2_test_reference"] >= 0.9, aero.scores["Cm"]
+    ref = json.loads((tmp_path / "meta.json").read_text())["derivatives_per_rad"]
+    qs = fit_two_pass(rec, quasi_steady=True, holdout=False)
+    mine = {k: float(v[0]) for k, v in qs.stability_derivatives(trim_inputs(rec)).items()}
     for ours, theirs in (("CL_alpha", "CL_alpha"), ("Cm_alpha", "Cm_alpha"), ("Cm_elev", "Cm_de")):
         assert mine[ours] == pytest.approx(ref[theirs], rel=0.20), (ours, mine[ours], ref[theirs])
+
+
+def test_fit_aero_cli_scores_against_the_truth(tmp_path: Path) -> None:
+    from click.testing import CliRunner
+
+    from turbenv.cli import cli
+
+    out = tmp_path / "model.json"
+    result = CliRunner().invoke(cli, ["fit-aero", str(DEFAULT_FLIGHT / "fdr.csv"), "--aircraft",
+                                       str(DEFAULT_FLIGHT / "aircraft.json"), "-o", str(out), "--truth",
+                                       str(DEFAULT_FLIGHT / "truth.csv")])
+    assert result.exit_code == 0, result.output
+    assert "held-out R² 0.942 against the truth" in result.output.splitlines()[2], result.output
+    assert out.exists()
 
 
 @pytest.mark.parametrize(

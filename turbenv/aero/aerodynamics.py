@@ -84,7 +84,7 @@ class FuzzyAerodynamics:
     @classmethod
     def fit_frame(
         cls,
-        frame: pd.DataFrame,
+        frame: pd.DataFrame | Mapping[str, pd.DataFrame],
         rows: np.ndarray | None = None,
         n_alpha_mf: int = 5,
         membership: str = "gaussian",
@@ -92,8 +92,8 @@ class FuzzyAerodynamics:
         metadata: dict[str, Any] | None = None,
         quasi_steady: bool = False,
         holdout: bool = True,
-        reference: pd.DataFrame | None = None,
-        instruments: pd.DataFrame | None = None,
+        reference: pd.DataFrame | Mapping[str, pd.DataFrame] | None = None,
+        instruments: pd.DataFrame | Mapping[str, pd.DataFrame] | None = None,
     ) -> FuzzyAerodynamics:
         """Fit the six models on ``frame`` (columns :data:`ALL_INPUTS` and the coefficients), rows ``rows``.
 
@@ -107,18 +107,21 @@ class FuzzyAerodynamics:
         ``reference`` (rows as ``frame``; any of the coefficient columns) scores the held-out predictions
         against a noise-free reference too (``r2_test_reference``, see :func:`blocked_holdout`).
         ``instruments`` (rows and columns as ``frame``, noisy inputs replaced by independent measurements of
-        them) fits every model by instrumental variables (:mod:`turbenv.aero.ridge`).
+        them) fits every model by instrumental variables (:mod:`turbenv.aero.ridge`). Each of ``frame``,
+        ``reference`` and ``instruments`` may instead map every coefficient name to its own frame (models
+        identified on different rows or with differently filtered data).
         """
-        data = frame.iloc[rows] if rows is not None else frame
-        if reference is not None and rows is not None:
-            reference = reference.iloc[rows]
-        if instruments is not None and rows is not None:
-            instruments = instruments.iloc[rows]
+
+        def own(x: Any, coef: str) -> Any:
+            x = x[coef] if isinstance(x, Mapping) else x
+            return x.iloc[rows] if x is not None and rows is not None else x
+
         models, scores, frozen = {}, {}, {}
         for coef, names in COEFFICIENTS.items():
+            data, reference_c, instruments_c = own(frame, coef), own(reference, coef), own(instruments, coef)
             X = inputs_matrix(data, names)
             y = data[coef].to_numpy()
-            Z = None if instruments is None else inputs_matrix(instruments, names)
+            Z = None if instruments_c is None else inputs_matrix(instruments_c, names)
             vif = variance_inflation(X)
             for k, name in enumerate(names):
                 if name in FREEZABLE and (quasi_steady or vif[k] > VIF_LIMIT):
@@ -126,13 +129,14 @@ class FuzzyAerodynamics:
                     if Z is not None:
                         Z[:, k] = 0.0
                     frozen.setdefault(coef, {})[name] = round(float(min(vif[k], 1e12)), 1)
-            ref = reference[coef].to_numpy() if reference is not None and coef in reference else None
+            ref = reference_c[coef].to_numpy() if reference_c is not None and coef in reference_c else None
             ho = (blocked_holdout(X, y, lambda names=names: _factory(names, n_alpha_mf, membership),
                                   holdout_fraction=holdout_fraction, reference=ref, instruments=Z) if holdout
-                  else {"r2_test": float("nan"), "r_test": float("nan"), "r2_test_reference": float("nan")})
+                  else dict.fromkeys(("r2_test", "r_test", "r2_test_reference", "r2_test_target_reference"), np.nan))
             model = _factory(names, n_alpha_mf, membership).fit(X, y, instruments=Z)
             scores[coef] = {"r2_train": float(model.r2(X, y)), "r2_test": float(ho["r2_test"]),
                             "r2_test_reference": float(ho["r2_test_reference"]),
+                            "r2_test_target_reference": float(ho["r2_test_target_reference"]),
                             "R_train": float(model.score(X, y)), "R_test": float(ho["r_test"]),
                             "n_samples": int(len(y))}
             models[coef] = model

@@ -58,9 +58,10 @@ def blocked_holdout(
     Returns
     -------
     dict
-        ``r2_train``, ``r2_test``, ``r2_test_reference`` (NaN without a reference), ``r_train``, ``r_test``
-        (multiple correlation), ``n_train``, ``n_test``, ``test_blocks`` (list of ``(start, stop)`` row ranges)
-        and the fitted ``model``.
+        ``r2_train``, ``r2_test``, ``r2_test_reference`` and ``r2_test_target_reference`` (the target's own
+        R² against the reference on the held-out rows: what the data carry; NaN without a reference),
+        ``r_train``, ``r_test`` (multiple correlation), ``n_train``, ``n_test``, ``test_blocks`` (list of
+        ``(start, stop)`` row ranges) and the fitted ``model``.
     """
     n = len(X)
     if not 0.0 < holdout_fraction < 1.0:
@@ -79,16 +80,18 @@ def blocked_holdout(
     model = model_factory().fit(rows(X, ~test), rows(y, ~test), **inst)
     r2_train = model.r2(rows(X, ~test), rows(y, ~test))
     r2_test = model.r2(rows(X, test), rows(y, test))
-    r2_ref = float("nan")
+    r2_ref = r2_target_ref = float("nan")
     if reference is not None:
         ref = np.asarray(reference, dtype=float)
         if ref.shape != (n,):
             raise ValueError(f"reference must have one value per row ({n}), got shape {ref.shape}")
         r2_ref = r_squared(ref[test], model.predict(rows(X, test)))
+        r2_target_ref = r_squared(ref[test], np.asarray(y, dtype=float)[test])
     return {
         "r2_train": r2_train,
         "r2_test": r2_test,
         "r2_test_reference": r2_ref,
+        "r2_test_target_reference": r2_target_ref,
         "r_train": multiple_correlation(r2_train),
         "r_test": multiple_correlation(r2_test),
         "n_train": int((~test).sum()),

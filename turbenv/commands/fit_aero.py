@@ -15,22 +15,34 @@ from turbenv.commands._common import fdr_arguments, load_inputs
 @click.option("--plots", type=click.Path(file_okay=False), default=None, help="Folder for the Fig. 1-2 plots.")
 @click.option("--n-alpha-mf", default=5, show_default=True, help="Membership functions on alpha.")
 @click.option("--quasi-steady", is_flag=True, help="Leave out the unsteady inputs (alpha-dot, k1, beta-dot, k2).")
+@click.option("--single-pass", is_flag=True,
+              help="Least squares on the vane's α only (no second pass with α from the normal force as instrument).")
+@click.option("--truth", "truth_path", type=click.Path(exists=True, dir_okay=False), default=None,
+              help="A synthetic flight's truth.csv: also score the held-out predictions against its coefficients.")
 def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, output: str, plots: str | None,
-             n_alpha_mf: int, quasi_steady: bool) -> None:
+             n_alpha_mf: int, quasi_steady: bool, single_pass: bool, truth_path: str | None) -> None:
     """Fit the fuzzy-logic models C_X, C_Y, C_Z, C_l, C_m, C_n to FDR and write OUTPUT.
 
-    Prints the multiple correlation coefficient R on the training data and on time-blocked held-out data.
+    The models are identified as the estimator does (two passes: the second takes α̇ and k₁ from the fused α
+    and fits by instrumental variables, α from the normal force standing in for the noisy vane). Prints the
+    multiple correlation coefficient R on the training data and on time-blocked held-out data; with --truth,
+    also the held-out R² against the simulator's own coefficients (treated like the FDR's).
     """
-    from turbenv.estimate.identify import fit_aerodynamics
+    from turbenv.estimate.identify import fit_aerodynamics, fit_two_pass
     from turbenv.estimate.reconstruct import reconstruct
+    from turbenv.estimate.validation import read_truth, truth_coefficients
 
     record, aircraft = load_inputs(fdr, aircraft_path, mapping)
     rec = reconstruct(record, aircraft)
-    aero = fit_aerodynamics(rec, n_alpha_mf, quasi_steady=quasi_steady)
+    reference = (truth_coefficients(read_truth(truth_path), rec.t, aircraft, truth_path)
+                 if truth_path else None)
+    fit = fit_aerodynamics if single_pass else fit_two_pass
+    aero = fit(rec, n_alpha_mf, quasi_steady=quasi_steady, reference=reference)
     aero.save(output)
     for coef, s in aero.scores.items():
+        against = f", held-out R² {s['r2_test_reference']:.3f} against the truth" if reference else ""
         click.echo(f"{coef:>2}: R train {s['R_train']:.3f}  R held-out {s['R_test']:.3f}  "
-                   f"(R² {s['r2_train']:.3f} / {s['r2_test']:.3f}, {s['n_samples']} samples)")
+                   f"(R² {s['r2_train']:.3f} / {s['r2_test']:.3f}, {s['n_samples']} samples{against})")
     if plots:
         from turbenv.estimate.plots import plot_coefficients
 

@@ -13,16 +13,20 @@ noise of the regressors (vane quantisation above all, whose errors-in-variables 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
 from turbenv.aero.aerodynamics import ALL_INPUTS, COEFFICIENTS, FuzzyAerodynamics
+from turbenv.estimate.alpha import FusedAlpha, best_fusion
 from turbenv.estimate.kinematics import reduced_frequency
 from turbenv.estimate.reconstruct import Reconstruction
 from turbenv.estimate.timebase import smooth_channel
 from turbenv.estimate.validation import low_pass
 
 IDENTIFICATION_CUTOFF_HZ = 1.0
+MIN_FUSION_R2 = 0.8  # C_Z model R² (signal over noise of the normal force) needed to invert it for α
 MIN_RATE_FOR_FILTERED_FIT_HZ = 2.0
 EDGE_S = 2.0  # filter edge effects left out of the training rows
 
@@ -45,33 +49,75 @@ def frame_with_alpha(rec: Reconstruction, alpha: np.ndarray) -> pd.DataFrame:
     return fr
 
 
-def identification_frame(rec: Reconstruction, alpha: np.ndarray | None = None) -> tuple[pd.DataFrame, str]:
-    """The training samples of the six models (see the module docstring) and a one-line description."""
+@dataclass(frozen=True)
+class Treatment:
+    """How identification data are taken from base-clock columns: low-passed at ``cutoff_hz`` (None: raw), then
+    the base-clock ``rows`` kept."""
+
+    rows: np.ndarray
+    cutoff_hz: float | None
+
+    def apply(self, rec: Reconstruction, x: np.ndarray) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        if self.cutoff_hz is not None:
+            x = low_pass(x, 1.0 / float(rec.t[1] - rec.t[0]), self.cutoff_hz)
+        return x[self.rows]
+
+
+def treatment(rec: Reconstruction, own_alpha: bool = False) -> Treatment:
+    """The identification's treatment (module docstring): a slow vane's own instants, raw; otherwise all rows
+    low-passed at ``min(1 Hz, 0.4 x vane rate)``, edges dropped. ``own_alpha``: α comes from an 8 Hz history
+    (the fused α), not from the vane, so the filtered base clock is used at 1 Hz whatever the vane's rate."""
+    vane = rec.record["aoa"]
+    t = rec.t
+    if vane.rate_hz < MIN_RATE_FOR_FILTERED_FIT_HZ and not own_alpha:
+        return Treatment(vane_rows(rec)[0], None)
+    keep = np.flatnonzero((t >= t[0] + EDGE_S) & (t <= t[-1] - EDGE_S))
+    return Treatment(keep, IDENTIFICATION_CUTOFF_HZ if own_alpha else min(IDENTIFICATION_CUTOFF_HZ, 0.4 * vane.rate_hz))
+
+
+def treat_alike(rec: Reconstruction, columns: dict[str, np.ndarray], how: Treatment | None = None) -> pd.DataFrame:
+    """Base-clock columns (e.g. a simulator's own coefficients) on the identification's rows, filtered alike."""
+    how = how or treatment(rec)
+    return pd.DataFrame({k: how.apply(rec, v) for k, v in columns.items()}, index=rec.frame.index[how.rows])
+
+
+def identification_frame(
+    rec: Reconstruction, alpha: np.ndarray | None = None, own_alpha: bool = False
+) -> tuple[pd.DataFrame, str]:
+    """The training samples of the six models (see the module docstring) and a one-line description.
+
+    ``alpha`` (e.g. the fused α) gives α̇ and k₁; with ``own_alpha`` it is also the models' α, on the filtered
+    base clock (:func:`treatment`) -- for a slow vane, whose own instants are otherwise the rows.
+    """
+    if own_alpha and alpha is None:
+        raise ValueError("own_alpha needs an alpha history")
     fr = rec.frame if alpha is None else frame_with_alpha(rec, alpha)
     vane = rec.record["aoa"]
-    if vane.rate_hz < MIN_RATE_FOR_FILTERED_FIT_HZ:
-        rows, values = vane_rows(rec)
-        train = fr.iloc[rows].copy()
-        train["alpha"] = values
-        return train, f"{len(rows)} vane instants ({vane.rate_hz:.2g} Hz vane)"
+    how = treatment(rec, own_alpha)
+    if how.cutoff_hz is None:
+        train = fr.iloc[how.rows].copy()
+        train["alpha"] = vane_rows(rec)[1]
+        return train, f"{how.rows.size} vane instants ({vane.rate_hz:.2g} Hz vane)"
     t = rec.t
-    rate = 1.0 / float(t[1] - t[0])
-    cutoff = min(IDENTIFICATION_CUTOFF_HZ, 0.4 * vane.rate_hz)
-    bias = rec.biases.values.get("aoa_bias", 0.0)
-    interp = smooth_channel(vane, lam=0.0)
     train = fr.copy()
-    train["alpha"] = interp(t) - bias
+    if own_alpha:
+        train["alpha"] = alpha
+    else:
+        train["alpha"] = smooth_channel(vane, lam=0.0)(t) - rec.biases.values.get("aoa_bias", 0.0)
     for k in ("p", "q", "r", "Cl", "Cm", "Cn"):  # unattenuated rates and moment coefficients
         train[k] = train[f"{k}_raw"]
+    whole = Treatment(np.arange(t.size), how.cutoff_hz)
     for col in dict.fromkeys(ALL_INPUTS + tuple(COEFFICIENTS)):
-        train[col] = low_pass(train[col].to_numpy(), rate, cutoff)
+        train[col] = whole.apply(rec, train[col].to_numpy())
     # α̇ and k₁ of the very α the models see (a rate of a differently smoothed α would masquerade as α)
-    alpha = train["alpha"].to_numpy()
-    train["alpha_dot"] = np.gradient(alpha, t)
-    train["k1"] = reduced_frequency(alpha, train["alpha_dot"].to_numpy(), train["V_a"].to_numpy(),
+    alpha_seen = train["alpha"].to_numpy()
+    train["alpha_dot"] = np.gradient(alpha_seen, t)
+    train["k1"] = reduced_frequency(alpha_seen, train["alpha_dot"].to_numpy(), train["V_a"].to_numpy(),
                                     rec.aircraft.chord_m, float(t[1] - t[0]))
-    keep = (t >= t[0] + EDGE_S) & (t <= t[-1] - EDGE_S)
-    return train.loc[keep], f"{int(keep.sum())} base-clock rows, inputs and outputs low-passed alike at {cutoff:.2g} Hz"
+    source = "the fused α" if own_alpha else "the vane"
+    return train.iloc[how.rows], (f"{how.rows.size} base-clock rows, α from {source}, inputs and outputs "
+                                  f"low-passed alike at {how.cutoff_hz:.2g} Hz")
 
 
 def fit_aerodynamics(
@@ -80,15 +126,30 @@ def fit_aerodynamics(
     alpha: np.ndarray | None = None,
     quasi_steady: bool = False,
     holdout: bool = True,
+    reference: dict[str, np.ndarray] | None = None,
+    alpha_instrument: np.ndarray | None = None,
 ) -> FuzzyAerodynamics:
     """The six fuzzy models of a reconstruction; ``alpha`` (e.g. the fused α) gives α̇ and k₁ when given.
 
     ``quasi_steady`` leaves the unsteady inputs out, ``holdout=False`` skips the held-out scores (see
-    :meth:`FuzzyAerodynamics.fit_frame`).
+    :meth:`FuzzyAerodynamics.fit_frame`). ``reference`` (coefficient name -> values on the base clock, e.g.
+    :func:`turbenv.estimate.validation.truth_coefficients` of a synthetic flight) is treated like the
+    identification targets and scores the held-out predictions against it too. ``alpha_instrument`` (on the
+    base clock; e.g. :attr:`turbenv.estimate.alpha.FusedAlpha.alpha_lift`, α from the normal force alone) fits
+    by instrumental variables against the vane's noise (:func:`instrument_frame`).
     """
     from turbenv.aircraft.loader import aircraft_to_dict
 
+    slow_vane = rec.record["aoa"].rate_hz < MIN_RATE_FOR_FILTERED_FIT_HZ
+    # with a slow vane and an 8 Hz α history, only C_Z stays on the vane's instants (fitted on the fused α it
+    # would reproduce the fusion's own C_Z): the other five see the fused α on the filtered 8 Hz clock
+    split = slow_vane and alpha is not None
     train, how = identification_frame(rec, alpha)
+    frames: dict[str, tuple[pd.DataFrame, Treatment]] = {c: (train, treatment(rec)) for c in COEFFICIENTS}
+    if split:
+        fused_frame, how_f = identification_frame(rec, alpha, own_alpha=True)
+        frames.update({c: (fused_frame, treatment(rec, own_alpha=True)) for c in COEFFICIENTS if c != "CZ"})
+        how = f"C_Z: {how}; the others: {how_f}"
     fr = rec.frame
     meta = {
         "aircraft": aircraft_to_dict(rec.aircraft),
@@ -98,5 +159,75 @@ def fit_aerodynamics(
         "trim": {k: float(fr[k].iloc[: max(8, len(fr) // 20)].median())
                  for k in ("V_a", "alt", "mach", "alpha", "theta", "elev", "mass", "qbar")},
     }
-    return FuzzyAerodynamics.fit_frame(train, None, n_alpha_mf=n_alpha_mf, metadata=meta, quasi_steady=quasi_steady,
-                                       holdout=holdout)
+    ref = {c: treat_alike(rec, reference, t) for c, (_, t) in frames.items()} if reference else None
+    inst = None
+    if alpha_instrument is not None:
+        inst = {c: instrument_frame(rec, f, alpha_instrument, t) for c, (f, t) in frames.items()}
+        meta["training"] += "; instrumental variables: α from the normal force as the vane's instrument"
+    return FuzzyAerodynamics.fit_frame({c: f for c, (f, _) in frames.items()}, None, n_alpha_mf=n_alpha_mf,
+                                       metadata=meta, quasi_steady=quasi_steady, holdout=holdout, reference=ref,
+                                       instruments=inst)
+
+
+def refit_with_fusion(
+    rec: Reconstruction,
+    first: FuzzyAerodynamics,
+    n_alpha_mf: int = 5,
+    quasi_steady: bool = False,
+    holdout: bool = True,
+    reference: dict[str, np.ndarray] | None = None,
+) -> tuple[FuzzyAerodynamics, FusedAlpha]:
+    """The second identification pass: α fused through ``first``'s C_Z (:func:`turbenv.estimate.alpha.best_fusion`)
+    gives α̇ and k₁, and α from the normal force alone is the vane's instrument. Returns the models and the fusion."""
+    fused, _ = best_fusion(rec.frame, first, rec.record["aoa"], rec.biases.values.get("aoa_bias", 0.0))
+    aero = fit_aerodynamics(rec, n_alpha_mf, alpha=fused.alpha, quasi_steady=quasi_steady, holdout=holdout,
+                            reference=reference, alpha_instrument=fused.alpha_lift)
+    return aero, fused
+
+
+def fit_two_pass(
+    rec: Reconstruction,
+    n_alpha_mf: int = 5,
+    quasi_steady: bool = False,
+    holdout: bool = True,
+    reference: dict[str, np.ndarray] | None = None,
+) -> FuzzyAerodynamics:
+    """The models as the estimator identifies them: :func:`refit_with_fusion` when the first pass's C_Z carries
+    α (training R² >= :data:`MIN_FUSION_R2`), else the first pass (vane α, least squares)."""
+    first = fit_aerodynamics(rec, n_alpha_mf, quasi_steady=quasi_steady, holdout=False)
+    if first.scores["CZ"]["r2_train"] < MIN_FUSION_R2:
+        return fit_aerodynamics(rec, n_alpha_mf, quasi_steady=quasi_steady, holdout=holdout, reference=reference)
+    return refit_with_fusion(rec, first, n_alpha_mf, quasi_steady, holdout, reference)[0]
+
+
+def instrument_frame(
+    rec: Reconstruction, train: pd.DataFrame, alpha_instrument: np.ndarray, how: Treatment | None = None
+) -> pd.DataFrame:
+    """The instruments of an identification frame's rows: α (and its α̇, k₁) replaced by ``alpha_instrument``.
+
+    The vane's noise attenuates every α derivative fitted by least squares (errors-in-variables), the more so
+    as the other inputs explain most of α (q̄, Mach and the elevator follow it in level flight). α inverted
+    from the normal force needs no vane: its errors (accelerometer noise, the C_Z model's misfit) are
+    independent of the vane's, and a wrong scale of it does not matter to the instrumental-variable fit. All
+    other inputs are their own instruments. ``how``: the frame's :class:`Treatment` (default the vane's).
+    """
+    how = how or treatment(rec)
+    t = rec.t
+    whole = Treatment(np.arange(t.size), how.cutoff_hz)
+    a = whole.apply(rec, alpha_instrument)
+    a_dot = np.gradient(a, t)
+    k1 = reduced_frequency(a, a_dot, rec.frame["V_a"].to_numpy(), rec.aircraft.chord_m, float(t[1] - t[0]))
+    inst = train.copy()
+    inst["alpha"], inst["alpha_dot"], inst["k1"] = a[how.rows], a_dot[how.rows], k1[how.rows]
+    return inst
+
+
+def trim_inputs(rec: Reconstruction, rows: int = 400) -> dict[str, np.ndarray]:
+    """Model inputs at the record's opening trim: medians of its first ``rows`` base-clock rows (50 s at 8 Hz),
+    rates, sideslip, bank, lateral controls and the unsteady inputs zero -- where a stability-derivative table
+    (or :func:`turbenv.synth.jsbsim_derivatives` at the synthetic flight's trim) gives its derivatives."""
+    fr = rec.frame
+    point = {c: np.array([float(np.median(fr[c].iloc[:rows]))]) for c in fr.columns}
+    for k in ("alpha_dot", "q", "k1", "beta", "p", "r", "phi", "k2", "ail", "rud", "beta_dot"):
+        point[k] = np.zeros(1)
+    return point

@@ -13,6 +13,8 @@ import numpy as np
 import pandas as pd
 from scipy.signal import butter, sosfiltfilt
 
+from turbenv.aircraft import Aircraft
+
 CUTOFF_HZ = 0.3
 
 
@@ -31,6 +33,35 @@ def read_truth(path: str | Path) -> pd.DataFrame:
 
         raise InputError(f"truth file lacks {', '.join(sorted(missing))}", path, sorted(missing)[0])
     return truth
+
+
+COEFFICIENT_COLUMNS = ("CX_aero", "CY_aero", "CZ_aero", "Cl_aero", "Cm_aero", "Cn_aero")
+
+
+def truth_coefficients(truth: pd.DataFrame, t: np.ndarray, aircraft: Aircraft,
+                       path: str | Path = "truth.csv") -> dict[str, np.ndarray]:
+    """The simulator's aerodynamic coefficients on the clock ``t``, as the identification defines them.
+
+    ``truth`` is a synthetic flight's truth table (``*_aero`` columns, ``thrust_n``, ``qbar_pa``). The
+    identified moment models carry the engines' moment (the env applies thrust at the c.g.,
+    :mod:`turbenv.estimate.reconstruct`), so it is added here to JSBSim's purely aerodynamic moments:
+    thrust along body x at ``aircraft.thrust_point_m`` = (x, y, z) gives M = z T and N = -y T.
+    """
+    need = [*COEFFICIENT_COLUMNS, "thrust_n", "qbar_pa"]
+    missing = [c for c in need if c not in truth.columns]
+    if missing:
+        from turbenv.errors import InputError
+
+        raise InputError(f"truth file lacks {', '.join(missing)} (needed for the coefficients)", path, missing[0])
+    tt = truth["time_s"].to_numpy()
+    out = {c.removesuffix("_aero"): np.interp(t, tt, truth[c].to_numpy()) for c in COEFFICIENT_COLUMNS}
+    arm = aircraft.thrust_point_m
+    if arm is not None:
+        qs = np.interp(t, tt, truth["qbar_pa"].to_numpy()) * aircraft.wing_area_m2
+        thrust = np.interp(t, tt, truth["thrust_n"].to_numpy())
+        out["Cm"] = out["Cm"] + arm[2] * thrust / (qs * aircraft.chord_m)
+        out["Cn"] = out["Cn"] - arm[1] * thrust / (qs * aircraft.span_m)
+    return out
 
 
 def wind_errors(

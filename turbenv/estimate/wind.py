@@ -19,7 +19,7 @@ from turbenv.aero.aerodynamics import FuzzyAerodynamics
 from turbenv.aircraft.model import Aircraft
 from turbenv.dynamics.frames import angles_from_velocity, earth_to_body_vec
 from turbenv.estimate.alpha import best_fusion
-from turbenv.estimate.identify import fit_aerodynamics, frame_with_alpha
+from turbenv.estimate.identify import MIN_FUSION_R2, fit_aerodynamics, frame_with_alpha, refit_with_fusion
 from turbenv.estimate.integrate import DampingGains, Trajectory, damping_coefficients, run_method
 from turbenv.estimate.reconstruct import Reconstruction, ReconstructionConfig, reconstruct
 from turbenv.estimate.timebase import gcv_scores
@@ -27,7 +27,6 @@ from turbenv.estimate.validation import CUTOFF_HZ
 from turbenv.fdr.record import FdrRecord
 
 METHODS = ("1", "2", "3", "classic")
-MIN_FUSION_R2 = 0.8  # C_Z model R² (signal over noise of the normal force) needed to invert it for α
 
 
 @dataclass
@@ -162,9 +161,8 @@ def _estimate_wind(record: FdrRecord, aircraft: Aircraft, config: EstimateConfig
         rec.notes.append(f"C_Z varies too little above its noise to sharpen the vane (R² {cz_r2:.2f} < "
                          f"{MIN_FUSION_R2}): vane used alone")
     elif cfg.fuse_alpha and cfg.method != "classic":
-        fused, _ = best_fusion(fr, aero, vane, b_alpha)
-        # refit with α̇ and k₁ from the fused α
-        aero_f = fit_aerodynamics(rec, cfg.n_alpha_mf, alpha=fused.alpha, quasi_steady=cfg.quasi_steady)
+        # refit with α̇ and k₁ from the fused α, α from the normal force as the vane's instrument
+        aero_f, fused = refit_with_fusion(rec, aero, cfg.n_alpha_mf, cfg.quasi_steady)
         fr_f = frame_with_alpha(rec, fused.alpha)
         fused, source = best_fusion(fr_f, aero_f, vane, b_alpha)
         # the fusion must predict a vane sample left out at least as well as the vane's own smoothing does (GCV:

@@ -1,0 +1,138 @@
+"""The fuzzy aerodynamic models on JSBSim flights: held-out R² and derivatives against JSBSim's own.
+
+For the shipped flight and every flight of ``turbenv validate`` (:data:`VALIDATION_FLIGHTS`, flown again here by
+:func:`turbenv.synth.fly`), the models identified as the estimator does (:func:`turbenv.estimate.identify.fit_two_pass`;
+``--single-pass``: least squares on the vane's α alone), one row each:
+
+* held-out R² (time-blocked, :func:`turbenv.aero.holdout.blocked_holdout`) of the C_Z and C_m models against the
+  FDR-derived coefficient they were fitted to (``*_fdr``) and against JSBSim's own coefficient treated alike
+  (``*_jsbsim``; :func:`turbenv.estimate.validation.truth_coefficients`). The first is bounded by the noise
+  of the FDR-derived target; ``Cm_fdr_vs_jsbsim`` is that target's own R² against JSBSim on the same
+  held-out rows -- what the FDR carries;
+* the quasi-steady C_Lα, C_mα, C_mδe at the opening trim against :func:`turbenv.synth.jsbsim_derivatives`
+  (JSBSim's model perturbed in α through the wind and in elevator at that trim, α̇ terms removed), in %;
+* ``ols_*``: the same derivatives by least squares of JSBSim's *own* states and coefficients over the flight
+  (C_m and C_Z linear in α, q c/2V, δe, Mach): how far a linear model of this flight departs from the
+  trim-point derivative even with perfect data (JSBSim's CL(α) table is nonlinear at the encounter's α,
+  and its C_mα̇ term uses the kinematic α̇).
+
+C_mδe is not compared (NaN) where the elevator does not move (stick-fixed flights: its identification-band
+standard deviation below 0.1°, the recorder's noise and 13-bit steps).
+
+``--models A320,B747,MD11,787-8`` flies instead the five flights per aircraft of ``validate_models.py`` (each at
+its own cruise condition; the derivatives are JSBSim's for that aircraft and trim).
+
+    python benchmarks/validate_aero.py [-o TABLE.md] [--only N] [--single-pass] [--models A320,...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from turbenv.aircraft import load_aircraft
+from turbenv.estimate.identify import fit_aerodynamics, fit_two_pass, identification_frame, trim_inputs
+from turbenv.estimate.reconstruct import reconstruct
+from turbenv.estimate.validation import VALIDATION_FLIGHTS, markdown_table, read_truth, truth_coefficients
+from turbenv.fdr import read_fdr
+from turbenv.paths import DEFAULT_FLIGHT
+
+DERIVATIVES = (("CL_alpha", "CL_alpha"), ("Cm_alpha", "Cm_alpha"), ("Cm_elev", "Cm_de"))
+MIN_ELEVATOR_STD_RAD = np.radians(0.1)
+
+
+def jsbsim_least_squares(truth: pd.DataFrame, chord_m: float) -> dict[str, float]:
+    """C_Lα (from C_Z), C_mα, C_mδe of a linear fit to JSBSim's own states and coefficients over the flight."""
+    a = np.radians(truth["alpha_aero_deg"].to_numpy())
+    qc = np.radians(truth["q_dps"].to_numpy()) * chord_m / (2.0 * truth["tas_mps"].to_numpy())
+    de = np.radians(truth["elev_deg"].to_numpy())
+    design = np.column_stack([np.ones_like(a), a, qc, de, truth["mach"].to_numpy()])
+    cz = np.linalg.lstsq(design, truth["CZ_aero"].to_numpy(), rcond=None)[0]
+    cm = np.linalg.lstsq(design, truth["Cm_aero"].to_numpy(), rcond=None)[0]
+    return {"CL_alpha": -cz[1], "Cm_alpha": cm[1], "Cm_de": cm[3]}
+
+
+def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
+    """Fit and score the models of one flight folder (fdr.csv, aircraft.json, truth.csv, meta.json)."""
+    fit = fit_aerodynamics if single_pass else fit_two_pass
+    rec = reconstruct(read_fdr(folder / "fdr.csv"), load_aircraft(folder / "aircraft.json"))
+    truth = read_truth(folder / "truth.csv")
+    reference = truth_coefficients(truth, rec.t, rec.aircraft, folder / "truth.csv")
+    aero = fit(rec, reference=reference)
+    row: dict[str, object] = {}
+    for coef in ("CZ", "Cm"):
+        s = aero.scores[coef]
+        row[f"{coef}_fdr"], row[f"{coef}_jsbsim"] = s["r2_test"], s["r2_test_reference"]
+    row["Cm_fdr_vs_jsbsim"] = aero.scores["Cm"]["r2_test_target_reference"]
+    train, _ = identification_frame(rec)
+    qs = fit(rec, quasi_steady=True, holdout=False)
+    mine = {k: float(v[0]) for k, v in qs.stability_derivatives(trim_inputs(rec)).items()}
+    theirs = json.loads((folder / "meta.json").read_text())["derivatives_per_rad"]
+    ols = jsbsim_least_squares(truth, rec.aircraft.chord_m)
+    moving = float(train["elev"].std()) >= MIN_ELEVATOR_STD_RAD
+    for ours, jsb in DERIVATIVES:
+        compared = moving or ours != "Cm_elev"
+        row[f"{ours}_err_pct"] = 100.0 * (mine[ours] / theirs[jsb] - 1.0) if compared else float("nan")
+        row[f"ols_{ours}_err_pct"] = 100.0 * (ols[jsb] / theirs[jsb] - 1.0) if compared else float("nan")
+    errors = [float(row[f"{o}_err_pct"]) for o, _ in DERIVATIVES]  # type: ignore[arg-type]
+    row["within_20pct"] = all(abs(e) <= 20.0 for e in errors if np.isfinite(e))
+    return row
+
+
+def run(only: int | None = None, single_pass: bool = False, models: list[str] | None = None) -> pd.DataFrame:
+    """One row for the shipped flight, then one per validation flight (or per flight of each of ``models``)."""
+    from turbenv.synth import fly, write_flight
+
+    if models:
+        from validate_models import FLIGHTS, SEED_BASE  # the sibling script's flights
+
+        from turbenv.synth.models import aircraft_model
+
+        cases = []
+        for model in models:
+            spec = aircraft_model(model)
+            condition = {"model": model, "altitude_ft": spec.cruise_altitude_ft, "mach": spec.cruise_mach}
+            cases += [(f"{model} {name}", scenario, SEED_BASE[model] + offset, {**condition, **options})
+                      for name, scenario, offset, options in FLIGHTS]
+        rows = []
+    else:
+        cases = list(VALIDATION_FLIGHTS)
+        rows = [{"flight": "shipped (data/flights/cat_severe_737)", "seed": 4,
+                 **flight_row(DEFAULT_FLIGHT, single_pass)}]
+    for name, scenario, seed, options in cases[:only]:
+        t0 = time.perf_counter()
+        with tempfile.TemporaryDirectory() as tmp, warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            write_flight(fly(scenario, seed, **options), Path(tmp))
+            rows.append({"flight": name, "seed": seed, **flight_row(Path(tmp), single_pass)})
+        print(f"{name}: {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
+    table = pd.DataFrame(rows)
+    first = ["flight", "seed", "CZ_fdr", "CZ_jsbsim", "Cm_fdr", "Cm_jsbsim", "Cm_fdr_vs_jsbsim",
+             *(f"{o}_err_pct" for o, _ in DERIVATIVES), "within_20pct"]
+    return table[first + [c for c in table.columns if c not in first]]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("-o", "--output", help="also write the table (Markdown) here")
+    parser.add_argument("--only", type=int, default=None, help="only the first N validation flights")
+    parser.add_argument("--single-pass", action="store_true", help="least squares on the vane's α alone")
+    parser.add_argument("--models", default=None, help="comma-separated JSBSim models (validate_models.py's flights)")
+    args = parser.parse_args()
+    table = run(args.only, args.single_pass, args.models.split(",") if args.models else None)
+    text = markdown_table(table, digits=3)
+    print(text)
+    if args.output:
+        Path(args.output).write_text(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
