@@ -145,6 +145,22 @@ def test_slow_vane_second_pass_fits_on_the_fused_alpha(tmp_path: Path) -> None:
         assert mine[ours] == pytest.approx(ref[theirs], rel=0.20), (ours, mine[ours], ref[theirs])
 
 
+def test_truth_coefficients_add_the_engines_moment_and_name_a_missing_column(tmp_path: Path) -> None:
+    from turbenv.errors import InputError
+
+    truth = read_truth(DEFAULT_FLIGHT / "truth.csv")
+    aircraft = load_aircraft(DEFAULT_FLIGHT / "aircraft.json")
+    t = truth.time_s.to_numpy()[::4]
+    ref = truth_coefficients(truth, t, aircraft)
+    engines = aircraft.thrust_point_m[2] * truth.thrust_n.to_numpy()[::4] / (
+        truth.qbar_pa.to_numpy()[::4] * aircraft.wing_area_m2 * aircraft.chord_m)
+    np.testing.assert_allclose(ref["Cm"] - truth.Cm_aero.to_numpy()[::4], engines, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(ref["CZ"], truth.CZ_aero.to_numpy()[::4])
+    with pytest.raises(InputError, match="Cm_aero") as err:
+        truth_coefficients(truth.drop(columns=["Cm_aero"]), t, aircraft, tmp_path / "truth.csv")
+    assert "truth.csv" in str(err.value)
+
+
 def test_fit_aero_cli_scores_against_the_truth(tmp_path: Path) -> None:
     from click.testing import CliRunner
 
