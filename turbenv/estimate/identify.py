@@ -9,6 +9,13 @@ noise of the regressors (vane quantisation above all, whose errors-in-variables 
   ``min(1 Hz, 0.4 x vane rate)``; α is the interpolated (bias-corrected) vane;
 * slower vane (1 Hz): the vane's own sample instants, raw vane against simultaneous values of the rest -- a
   1 Hz vane interpolated to 8 Hz would alias the turbulence, its instants do not.
+
+The estimator identifies in two passes (:func:`fit_two_pass`, :func:`refit_with_fusion`). The first is the
+above, by least squares. The second takes α̇ and k₁ from the fused α (:mod:`turbenv.estimate.alpha`) and fits
+by instrumental variables, α inverted from the normal force standing in for the vane, whose noise, small as it
+is, attenuates least-squares α derivatives because the other inputs explain most of α in level flight
+(:func:`instrument_frame`). With a slow vane the second pass keeps only C_Z on the vane's instants and fits the
+other five on the 8 Hz clock with the fused α as their α (:func:`treatment` with ``own_alpha``).
 """
 
 from __future__ import annotations
