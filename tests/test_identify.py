@@ -1,0 +1,74 @@
+"""The identification's data treatment and its instrumental-variable pass, on a kinematically exact flight."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from kinematic_flight import write_flight
+
+from turbenv.aircraft import load_aircraft
+from turbenv.estimate.identify import (
+    fit_aerodynamics,
+    identification_frame,
+    instrument_frame,
+    treat_alike,
+    treatment,
+)
+from turbenv.estimate.reconstruct import reconstruct
+from turbenv.estimate.timebase import smooth_channel
+from turbenv.estimate.validation import low_pass
+from turbenv.fdr import read_fdr
+
+AIRCRAFT = Path(__file__).resolve().parents[1] / "data" / "aircraft" / "generic_twinjet.json"
+
+
+@pytest.fixture(scope="module")
+def rec(tmp_path_factory: pytest.TempPathFactory):
+    path, _ = write_flight(tmp_path_factory.mktemp("kin"), duration_s=160.0)
+    return reconstruct(read_fdr(path), load_aircraft(AIRCRAFT))
+
+
+def test_treatment_filters_alike_and_drops_the_edges(rec) -> None:
+    vane = rec.record["aoa"]
+    how = treatment(rec)
+    assert how.cutoff_hz == pytest.approx(min(1.0, 0.4 * vane.rate_hz))
+    t = rec.t[how.rows]
+    assert t[0] >= rec.t[0] + 2.0 and t[-1] <= rec.t[-1] - 2.0
+    train, _ = identification_frame(rec)
+    # a column treated alike is exactly the training column built from the same base-clock data
+    alike = treat_alike(rec, {"Cm": rec.frame["Cm_raw"].to_numpy(), "mach": rec.frame["mach"].to_numpy()})
+    np.testing.assert_array_equal(alike["Cm"].to_numpy(), train["Cm"].to_numpy())
+    np.testing.assert_array_equal(alike["mach"].to_numpy(), train["mach"].to_numpy())
+    np.testing.assert_array_equal(alike.index, train.index)
+
+
+def test_own_alpha_is_the_models_alpha(rec) -> None:
+    with pytest.raises(ValueError, match="own_alpha needs"):
+        identification_frame(rec, own_alpha=True)
+    alpha = rec.frame["alpha"].to_numpy() + 0.01
+    train, how = identification_frame(rec, alpha, own_alpha=True)
+    rate = 1.0 / float(rec.t[1] - rec.t[0])
+    np.testing.assert_allclose(train["alpha"].to_numpy(), low_pass(alpha, rate, 1.0)[treatment(rec, True).rows])
+    assert "fused α" in how
+
+
+def test_instrument_frame_replaces_only_alpha_and_its_rates(rec) -> None:
+    train, _ = identification_frame(rec)
+    inst = instrument_frame(rec, train, 0.7 * rec.frame["alpha"].to_numpy())
+    for col in ("alpha", "alpha_dot", "k1"):
+        assert not np.allclose(inst[col].to_numpy(), train[col].to_numpy())
+    others = [c for c in train.columns if c not in ("alpha", "alpha_dot", "k1")]
+    np.testing.assert_array_equal(inst[others].to_numpy(), train[others].to_numpy())
+
+
+def test_the_regressor_as_its_own_instrument_gives_least_squares(rec) -> None:
+    """Instruments equal to the inputs make the instrumental-variable equations the normal equations."""
+    vane_alpha = smooth_channel(rec.record["aoa"], lam=0.0)(rec.t) - rec.biases.values.get("aoa_bias", 0.0)
+    ols = fit_aerodynamics(rec, quasi_steady=True, holdout=False)
+    iv = fit_aerodynamics(rec, quasi_steady=True, holdout=False, alpha_instrument=vane_alpha)
+    train, _ = identification_frame(rec)
+    for coef in ("CZ", "Cm"):
+        np.testing.assert_allclose(iv.coefficient(coef, train), ols.coefficient(coef, train), rtol=0, atol=1e-6)
+    assert "instrumental variables" in iv.metadata["training"]
