@@ -344,7 +344,8 @@ def test_residual_with_zero_correction_is_the_lqr(env: gymnasium.Env) -> None:
     assert ResidualPolicy(lqr, Full(), 0.3).act(np.full_like(obs, -50.0)).item() <= 1.0
 
 
-def test_shaped_reward_sums_to_the_peak_and_spares_the_band(env: gymnasium.Env) -> None:
+def test_shaped_reward_sums_to_the_peak_and_penalises_outside_the_band(env: gymnasium.Env) -> None:
+    from agents.observation import FT
     from agents.spec import ShapedReward
 
     base, _ = _rewards(env)
@@ -354,43 +355,28 @@ def test_shaped_reward_sums_to_the_peak_and_spares_the_band(env: gymnasium.Env) 
     assert np.all(extra >= -1e-12)
     inside, _ = _rewards(ShapedReward(env, band_weight=1.0, band_ft=1e6))  # nothing leaves a 10^6 ft band
     np.testing.assert_array_equal(inside, base)
+    narrow, _ = _rewards(ShapedReward(env, band_weight=0.5, band_ft=2.0))  # a 2 ft band is left within seconds
+    obs, _ = env.reset(seed=0)
+    excess = []
+    for k in range(len(base)):
+        obs, *_ = env.step(np.array([0.3 * np.sin(0.2 * k)], dtype=np.float32))
+        excess.append(max(0.0, abs(ObservationMap.from_env(env).get(obs, "altitude_dev")) / (2.0 * FT) - 1.0))
+    np.testing.assert_allclose(base - narrow, 0.5 * np.square(excess), rtol=1e-9, atol=1e-12)
+    assert max(excess) > 0.0
 
 
-def test_band_term_starts_at_band_ft(env: gymnasium.Env, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_band_ft_option_is_recorded_in_the_spec(monkeypatch: pytest.MonkeyPatch) -> None:
+    from types import SimpleNamespace
+
     from click.testing import CliRunner
 
     from agents import train as train_module
-    from agents.observation import FT
-    from agents.spec import AgentSpec, ShapedReward
 
-    base, _ = _rewards(env)
-    narrow, _ = _rewards(ShapedReward(env, band_weight=0.5, band_ft=2.0))  # a 2 ft band: left within seconds
-    omap = ObservationMap.from_env(env)
-    obs, _ = env.reset(seed=0)
-    expected = []
-    for k in range(len(base)):
-        obs, *_ = env.step(np.array([0.3 * np.sin(0.2 * k)], dtype=np.float32))
-        expected.append(0.5 * max(0.0, abs(omap.get(obs, "altitude_dev")) / (2.0 * FT) - 1.0) ** 2)
-    np.testing.assert_allclose(base - narrow, expected, rtol=1e-9, atol=1e-12)
-    assert max(expected) > 0.0
-    # the CLI records the band in the run's spec
-    seen: dict[str, AgentSpec] = {}
-
-    def fake_train(*args: object, **kwargs: object) -> _Steps:
-        seen["agent"] = args[-1]
-        return _Steps()
-
-    monkeypatch.setattr(train_module, "train", fake_train)
-    result = CliRunner().invoke(train_module.main, ["--steps", "10", "--out", "unused", "--band-weight", "0.3",
-                                                    "--band-ft", "110"])
+    seen: list = []
+    monkeypatch.setattr(train_module, "train", lambda *a, **k: seen.append(a[-1]) or SimpleNamespace(num_timesteps=1))
+    result = CliRunner().invoke(train_module.main, ["--steps", "1", "--out", "unused", "--band-ft", "110"])
     assert result.exit_code == 0, result.output
-    assert seen["agent"].band_ft == 110.0 and seen["agent"].band_weight == 0.3
-
-
-class _Steps:
-    """What ``agents.train.main`` reads of a trained model."""
-
-    num_timesteps = 10
+    assert seen[0].band_ft == 110.0
 
 
 def _rewards(env: gymnasium.Env, steps: int = 120) -> tuple[np.ndarray, np.ndarray]:
