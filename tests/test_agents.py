@@ -15,37 +15,29 @@ import gymnasium
 import numpy as np
 import pandas as pd
 import pytest
+from _agents_common import REPO, short_wind_file, training_wind_env
 
-REPO = Path(__file__).resolve().parents[1]
-if str(REPO) not in sys.path:  # agents is a package of the repository, not of the installed turbenv
-    sys.path.insert(0, str(REPO))
-
-from agents.envs import PLANTS, TRAIN_WINDS, RandomWindOptions, make_eval_env, plant_id, wind_files  # noqa: E402
-from agents.evaluate import evaluate, summarise  # noqa: E402
-from agents.gains import load_gains  # noqa: E402
-from agents.lqr import LQRPolicy, LQRWeights, design  # noqa: E402
-from agents.metrics import episode_metrics, run_episode, wk_filter  # noqa: E402
-from agents.observation import ObservationMap  # noqa: E402
-from agents.pid import PIDDamper  # noqa: E402
-from agents.policy import SB3Policy, StickFixed, vecnormalize_path  # noqa: E402
-from agents.train import latest_checkpoint, train  # noqa: E402
+from agents.envs import PLANTS, TRAIN_WINDS, RandomWindOptions, make_eval_env, plant_id, wind_files
+from agents.evaluate import evaluate, summarise
+from agents.gains import load_gains
+from agents.lqr import LQRPolicy, LQRWeights, design
+from agents.metrics import episode_metrics, run_episode, wk_filter
+from agents.observation import ObservationMap
+from agents.pid import PIDDamper
+from agents.policy import SB3Policy, StickFixed, vecnormalize_path
+from agents.train import latest_checkpoint, train
 
 pytestmark = pytest.mark.rl
-WIND = TRAIN_WINDS / "cat_severe_s101.csv"
 
 
 @pytest.fixture(scope="module")
 def short_wind(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The first 30 s of a training wind (a quick episode)."""
-    frame = pd.read_csv(WIND)
-    path = tmp_path_factory.mktemp("wind") / "short.csv"
-    frame[frame.time_s <= 30.0].to_csv(path, index=False)
-    return path
+    return short_wind_file(tmp_path_factory)
 
 
 @pytest.fixture(scope="module")
 def env() -> gymnasium.Env:
-    return make_eval_env(WIND)
+    return training_wind_env()
 
 
 @pytest.fixture(scope="module")
@@ -312,115 +304,3 @@ def test_held_out_winds_are_not_training_winds() -> None:
         frame = pd.read_csv(f)
         assert 150.0 <= frame.time_s.iloc[-1] <= 300.0
         assert {"time_s", "wind_up_mps", "alpha_total_deg", "tas_mps", "alt_ft_model"} <= set(frame.columns)
-
-
-# ------------------------------------------------------------------------------------------- residual, spec
-def test_residual_with_zero_correction_is_the_lqr(env: gymnasium.Env) -> None:
-    from agents.residual import ResidualAction, ResidualPolicy
-
-    lqr = LQRPolicy.from_env(env)
-    reference = run_episode(env, lqr, max_steps=80).trajectory
-    wrapped = ResidualAction(env, LQRPolicy.from_env(env), scale=0.3)
-    obs, _ = wrapped.reset(seed=0)
-    got = [obs]
-    for _ in range(80):
-        obs, *_ = wrapped.step(np.zeros(1, dtype=np.float32))
-        got.append(obs)
-    np.testing.assert_array_equal(np.array(got)[:, 0], reference.dnz_g.to_numpy())
-    zero = ResidualPolicy(LQRPolicy.from_env(env), StickFixed(1), 0.3)
-    np.testing.assert_array_equal(run_episode(env, zero, max_steps=80).trajectory.dnz_g, reference.dnz_g)
-    # the correction is bounded by the scale and the sum by the action space
-    class Full:
-        name = "full"
-
-        def reset(self) -> None:
-            return None
-
-        def act(self, obs: np.ndarray) -> np.ndarray:
-            return np.array([5.0], dtype=np.float32)
-
-    push = ResidualPolicy(StickFixed(1), Full(), 0.3)
-    np.testing.assert_array_equal(push.act(obs), np.array([0.3], dtype=np.float32))
-    assert ResidualPolicy(lqr, Full(), 0.3).act(np.full_like(obs, -50.0)).item() <= 1.0
-
-
-def test_shaped_reward_sums_to_the_peak_and_penalises_outside_the_band(env: gymnasium.Env) -> None:
-    from agents.observation import FT
-    from agents.spec import ShapedReward
-
-    base, _ = _rewards(env)
-    shaped, dnz = _rewards(ShapedReward(env, peak_weight=10.0))
-    extra = base - shaped
-    assert extra.sum() == pytest.approx(10.0 * (np.max(np.abs(dnz)) - abs(dnz[0])), rel=1e-9)
-    assert np.all(extra >= -1e-12)
-    inside, _ = _rewards(ShapedReward(env, band_weight=1.0, band_ft=1e6))  # nothing leaves a 10^6 ft band
-    np.testing.assert_array_equal(inside, base)
-    narrow, _ = _rewards(ShapedReward(env, band_weight=0.5, band_ft=2.0))  # a 2 ft band is left within seconds
-    obs, _ = env.reset(seed=0)
-    excess = []
-    for k in range(len(base)):
-        obs, *_ = env.step(np.array([0.3 * np.sin(0.2 * k)], dtype=np.float32))
-        excess.append(max(0.0, abs(ObservationMap.from_env(env).get(obs, "altitude_dev")) / (2.0 * FT) - 1.0))
-    np.testing.assert_allclose(base - narrow, 0.5 * np.square(excess), rtol=1e-9, atol=1e-12)
-    assert max(excess) > 0.0
-
-
-def test_band_ft_option_is_recorded_in_the_spec(monkeypatch: pytest.MonkeyPatch) -> None:
-    from types import SimpleNamespace
-
-    from click.testing import CliRunner
-
-    from agents import train as train_module
-
-    seen: list = []
-    monkeypatch.setattr(train_module, "train", lambda *a, **k: seen.append(a[-1]) or SimpleNamespace(num_timesteps=1))
-    result = CliRunner().invoke(train_module.main, ["--steps", "1", "--out", "unused", "--band-ft", "110"])
-    assert result.exit_code == 0, result.output
-    assert seen[0].band_ft == 110.0
-
-
-def _rewards(env: gymnasium.Env, steps: int = 120) -> tuple[np.ndarray, np.ndarray]:
-    """Rewards of a fixed elevator sine, and Δn_z from the reset on (g)."""
-    omap = ObservationMap.from_env(env)
-    obs, _ = env.reset(seed=0)
-    rewards, dnz = [], [omap.get(obs, "delta_nz_g")]
-    for k in range(steps):
-        obs, reward, *_ = env.step(np.array([0.3 * np.sin(0.2 * k)], dtype=np.float32))
-        rewards.append(reward)
-        dnz.append(omap.get(obs, "delta_nz_g"))
-    return np.array(rewards), np.array(dnz)
-
-
-def test_residual_preview_model_loads_back_and_acts_identically(tmp_path: Path, short_wind: Path) -> None:
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
-    from agents.evaluate import policy_factory
-    from agents.residual import ResidualPolicy, combine
-    from agents.spec import AgentSpec, spec_of_model
-
-    agent = AgentSpec(residual="lqr", residual_scale=0.2, preview_s=1.0, preview_points=4, peak_weight=5.0)
-    model = train("ppo", 1024, seed=4, out=tmp_path, n_envs=1, checkpoint_every=1024, eval_every=10**9,
-                  agent=agent)
-    assert spec_of_model(tmp_path / "final.zip") == agent
-    _, build = policy_factory(str(tmp_path / "final.zip"))
-    kwargs = build.env_kwargs
-    assert kwargs == {"preview_s": 1.0, "preview_points": 4}
-    env = make_eval_env(short_wind, **kwargs)
-    assert env.observation_space.shape == (15,)
-    policy = build(env)
-    assert isinstance(policy, ResidualPolicy) and policy.scale == 0.2
-    # the model in memory behind the training normalisation, summed with a fresh LQR by hand
-    vec = VecNormalize.load(str(tmp_path / "final_vecnormalize.pkl"), DummyVecEnv([lambda: make_eval_env(
-        short_wind, **kwargs)]))
-    vec.training = False
-    lqr = LQRPolicy.from_env(env)
-    policy.reset()
-    obs, _ = env.reset(seed=0)
-    for _ in range(60):
-        a_rl, _ = model.predict(vec.normalize_obs(obs[None]), deterministic=True)
-        expected = combine(lqr.act(obs), a_rl[0], 0.2)
-        got = policy.act(obs)
-        np.testing.assert_array_equal(got, expected)
-        obs, *_ = env.step(got)
-    # a model without a recorded spec is a plain policy of the default env
-    assert spec_of_model(tmp_path / "a" / "b" / "model.zip") == AgentSpec()
