@@ -15,7 +15,7 @@ import gymnasium
 import numpy as np
 import pandas as pd
 import pytest
-from _agents_common import REPO, short_wind_file, training_wind_env
+from _agents_common import REPO
 
 from agents.envs import PLANTS, TRAIN_WINDS, RandomWindOptions, make_eval_env, plant_id, wind_files
 from agents.evaluate import evaluate, summarise
@@ -28,16 +28,6 @@ from agents.policy import SB3Policy, StickFixed, vecnormalize_path
 from agents.train import latest_checkpoint, train
 
 pytestmark = pytest.mark.rl
-
-
-@pytest.fixture(scope="module")
-def short_wind(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return short_wind_file(tmp_path_factory)
-
-
-@pytest.fixture(scope="module")
-def env() -> gymnasium.Env:
-    return training_wind_env()
 
 
 @pytest.fixture(scope="module")

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import _agents_common  # noqa: F401  (puts the repository on sys.path)
 import gymnasium
 import numpy as np
 import pytest
-from _agents_common import short_wind_file, training_wind_env
 
 from agents.envs import make_eval_env
 from agents.lqr import LQRPolicy
@@ -18,16 +18,6 @@ from agents.policy import StickFixed
 from agents.train import train
 
 pytestmark = pytest.mark.rl
-
-
-@pytest.fixture(scope="module")
-def short_wind(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return short_wind_file(tmp_path_factory)
-
-
-@pytest.fixture(scope="module")
-def env() -> gymnasium.Env:
-    return training_wind_env()
 
 
 def test_residual_with_zero_correction_is_the_lqr(env: gymnasium.Env) -> None:
