@@ -7,7 +7,7 @@ every plant of ``--plant`` (names of :data:`agents.envs.PLANTS`, comma separated
 - ``results.csv``: one row per (plant,) wind and policy, the metrics of :func:`agents.metrics.episode_metrics`
   and ``peak_reduction_vs_stick`` = 1 - peak |Δn_z| / the stick-fixed one on the same wind;
 - ``summary.csv``: per (plant and) policy, the means over the winds, the peak reduction against stick-fixed
-  and against the best classical baseline (of ``pid``, ``lqr`` and ``lqr-preview``, the one with the lowest
+  and against the best classical baseline (of those in :data:`CLASSICAL` that were evaluated, the one with the lowest
   mean peak |Δn_z|; all means of the per-wind reductions; with several baselines, against each as well), the
   number of winds whose largest |Δh| stays within ±150 ft, and the terminations;
 - ``results.md``: both tables in Markdown;
@@ -15,7 +15,9 @@ every plant of ``--plant`` (names of :data:`agents.envs.PLANTS`, comma separated
 
 The plant column appears when more than one plant is evaluated. A policy is ``stick``, ``pid``, ``lqr`` (the
 tuned gains of ``agents/gains.json``), ``lqr-preview`` (the same LQR with the optimal feedforward of a 2 s,
-8-point wind preview, :mod:`agents.preview_lqr`, in an env with that preview) or the path of a
+8-point wind preview, :mod:`agents.preview_lqr`, in an env with that preview), ``lqr-throttle`` and
+``lqr-preview-throttle`` (the same two designed with the throttle as a second input, an autothrottle, weights
+``lqr_throttle`` of ``agents/gains.json``, in an env with ``controls=("elevator", "throttle")``) or the path of a
 stable-baselines3 ``.zip`` (with its VecNormalize statistics beside it, :meth:`agents.policy.SB3Policy.load`,
 and its :class:`~agents.spec.AgentSpec`). Deterministic policies give identical tables.
 """
@@ -34,7 +36,7 @@ from agents.envs import PLANTS, make_eval_env, wind_files
 from agents.metrics import Episode, episode_metrics, run_episode
 from agents.policy import Policy
 
-CLASSICAL = ("pid", "lqr", "lqr-preview")
+CLASSICAL = ("pid", "lqr", "lqr-preview", "lqr-throttle", "lqr-preview-throttle")
 ALTITUDE_BAND_FT = 150.0
 SUMMARY_COLUMNS = ("peak_dnz_g", "rms_dnz_g", "altitude_loss_ft", "peak_alt_dev_ft", "peak_pitch_dev_deg",
                    "peak_bank_deg", "rms_elevator_rate_dps", "comfort_awk_mps2")
@@ -59,7 +61,7 @@ def policy_factory(spec: str) -> tuple[str, PolicyBuilder]:
     SB3 models are loaded once, here; a model's :class:`~agents.spec.AgentSpec` (residual base, preview) is
     read beside it (:func:`agents.spec.spec_of_model`).
     """
-    from agents.lqr import LQRPolicy
+    from agents.lqr import THROTTLE_CONTROLS, LQRPolicy
     from agents.pid import PIDDamper
     from agents.policy import SB3Policy, StickFixed
     from agents.preview_lqr import PREVIEW_KWARGS, PreviewLQRPolicy
@@ -71,13 +73,17 @@ def policy_factory(spec: str) -> tuple[str, PolicyBuilder]:
         return spec, PolicyBuilder(builders[spec])
     if spec == "lqr-preview":
         return spec, PolicyBuilder(PreviewLQRPolicy.from_env, dict(PREVIEW_KWARGS))
+    if spec == "lqr-throttle":  # the LQR of an env with a throttle channel is the autothrottle design
+        return spec, PolicyBuilder(LQRPolicy.from_env, {"controls": THROTTLE_CONTROLS})
+    if spec == "lqr-preview-throttle":
+        return spec, PolicyBuilder(PreviewLQRPolicy.from_env, {**PREVIEW_KWARGS, "controls": THROTTLE_CONTROLS})
     path = Path(spec)
     if path.suffix == ".zip" or path.is_file():
         label = f"{path.parent.name}/{path.stem}" if path.parent.name else path.stem
         sb3 = SB3Policy.load(path, name=label)
         agent = spec_of_model(path)
         return label, PolicyBuilder(lambda env: agent.policy(sb3, env), agent.env_kwargs())
-    raise click.BadParameter(f"{spec!r} is neither stick, pid, lqr, lqr-preview nor a model .zip",
+    raise click.BadParameter(f"{spec!r} is neither stick, {', '.join(CLASSICAL)} nor a model .zip",
                              param_hint="--policies")
 
 
@@ -200,7 +206,7 @@ def write_outputs(table: pd.DataFrame, summary: pd.DataFrame, episodes: dict[tup
 
 @click.command()
 @click.option("--policies", default="stick,pid,lqr", show_default=True,
-              help="Comma-separated: stick, pid, lqr, or PATH.zip (stable-baselines3 model).")
+              help=f"Comma-separated: stick, {', '.join(CLASSICAL)}, or PATH.zip (stable-baselines3 model).")
 @click.option("--winds", default="data/winds/heldout", show_default=True, help="Wind file(s) or folder.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results", show_default=True)
 @click.option("--plant", default="native", show_default=True,

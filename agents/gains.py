@@ -32,7 +32,7 @@ def load_gains(path: str | Path = GAINS_FILE) -> dict[str, Any]:
 
 
 def save_gains(section: str, values: dict[str, Any], path: str | Path = GAINS_FILE) -> None:
-    """Replace one section (``pid`` or ``lqr``) of the gains file, keeping the other."""
+    """Replace one section (``pid``, ``lqr`` or ``lqr_throttle``) of the gains file, keeping the others."""
     path = Path(path)
     data = json.loads(path.read_text()) if path.is_file() else {}
     data[section] = values

@@ -75,6 +75,7 @@ def _row(obs: np.ndarray, info: dict[str, Any], omap: ObservationMap, action: np
         "nz_g": float(info["nz"]),
         "dnz_g": omap.get(obs, "delta_nz_g"),
         "altitude_dev_ft": omap.get(obs, "altitude_dev") / FT,
+        "airspeed_dev_mps": omap.get(obs, "airspeed_dev"),
         "pitch_dev_deg": math.degrees(omap.get(obs, "theta_dev")),
         "bank_deg": math.degrees(omap.get(obs, "phi")),
         "q_dps": math.degrees(omap.get(obs, "q")),

@@ -1,6 +1,6 @@
 """The LQR with wind preview: the same optimal feedback plus an optimal feedforward of the wind ahead.
 
-Model. The design model of :mod:`agents.lqr` (states :data:`~agents.lqr.STATES`, with α_m, the angle of attack
+Model. The design model of :mod:`agents.lqr` (states :func:`~agents.lqr.design_states`, with α_m, the angle of attack
 of the motion) gets the vertical wind w as a second input, ``ẋ = A x + B u + E w`` and ``Δn_z = c x + d w``,
 ``E`` and ``d`` by central differences of the plant in a steady wind at the trim (the aerodynamics see
 α_m + w / V). Sampled with the env's step (ZOH of u and w), and the wind over the horizon carried as a shift
@@ -22,11 +22,21 @@ from typing import Any
 
 import numpy as np
 
-from agents.lqr import STATE_OBSERVATIONS, STATES, LQRWeights, _native, design, nz_row
+from agents.lqr import (
+    STATES,
+    LQRWeights,
+    StateReader,
+    _native,
+    design,
+    design_states,
+    nz_row,
+    state_index,
+    trim_thrust,
+    tuned_weights,
+)
 from agents.observation import ObservationMap
 from agents.policy import clip_action
 from turbenv.envs import kernel as K
-from turbenv.envs.plant import STATE_NAMES
 from turbenv.envs.reward import RewardWeights
 from turbenv.envs.scenario import WindTrack
 
@@ -42,10 +52,11 @@ def preview_time(name: str) -> float:
 
 
 def wind_input(env: Any) -> tuple[np.ndarray, float]:
-    """``(E, d)``: ∂ẋ/∂w over :data:`~agents.lqr.STATES` and ∂n_z/∂w (g per m/s), vertical wind up, at the trim."""
+    """``(E, d)``: ∂ẋ/∂w over :func:`~agents.lqr.design_states` and ∂n_z/∂w (g per m/s), vertical wind up, at the
+    trim."""
     base = _native(env)
     plant, trim = base.plant, base.trim
-    idx = [STATE_NAMES.index(s) for s in STATES]
+    idx = state_index(design_states(env))
     up = plant.evaluate(0.0, trim.state, trim.command, WindTrack.still(WIND_STEP))
     down = plant.evaluate(0.0, trim.state, trim.command, WindTrack.still(-WIND_STEP))
     E = (up[0][idx] - down[0][idx]) / (2 * WIND_STEP)
@@ -87,7 +98,7 @@ class PreviewLQRPolicy:
     """``a = -K_x x̂ - K_w Ŵ`` as a :class:`~agents.policy.Policy` (module docstring); the env needs a preview."""
 
     def __init__(self, obs_map: ObservationMap, kx: np.ndarray, kw: np.ndarray, airspeed: float,
-                 name: str = "lqr-preview") -> None:
+                 name: str = "lqr-preview", states: tuple[str, ...] = STATES, trim_thrust_n: float = 0.0) -> None:
         self.map = obs_map
         self.kx = np.atleast_2d(np.asarray(kx, dtype=float))
         self.kw = np.atleast_2d(np.asarray(kw, dtype=float))
@@ -100,26 +111,23 @@ class PreviewLQRPolicy:
         self._names = [k for _, k in ahead]
         self._grid = np.arange(self.kw.shape[1]) * obs_map.dt
         # the design's states as the LQR reads them, but α_m for α
-        self._states = [("alpha_m_dev", 1.0) if s == "alpha_m" else STATE_OBSERVATIONS[s] for s in STATES]
+        self.reader = StateReader(obs_map, states, trim_thrust_n, {"alpha_m": ("alpha_m_dev", 1.0)})
         if self._grid[-1] > self._taus[-1] + 1e-9:
             raise ValueError(f"the design's horizon {self._grid[-1]:g} s exceeds the preview's {self._taus[-1]:g} s")
 
     @classmethod
     def from_env(cls, env: Any, weights: LQRWeights | None = None) -> PreviewLQRPolicy:
         """Designed for ``env`` over its whole preview with ``weights`` (default: the tuned LQR's)."""
-        if weights is None:
-            from agents.gains import load_gains
-
-            weights = LQRWeights(**load_gains()["lqr"]["weights"])
+        weights = weights or tuned_weights(env)
         omap = ObservationMap.from_env(env)
         horizon = max((preview_time(k) for k in omap.index if k.startswith("wind_ahead_")), default=0.0)
         kx, kw = preview_design(env, math.floor(horizon / omap.dt + 1e-9) * omap.dt, weights)
         trim = getattr(getattr(env, "unwrapped", env), "trim", None) or _native(env).trim  # the plant's own trim
-        return cls(omap, kx, kw, float(trim.aux[K.A_VA]))
+        return cls(omap, kx, kw, float(trim.aux[K.A_VA]), "lqr-preview", design_states(env), trim_thrust(env))
 
     def state(self, obs: np.ndarray) -> np.ndarray:
         """x̂ in SI units, α_m for α (the design's state)."""
-        return np.array([sign * self.map.get(obs, name) for name, sign in self._states])
+        return self.reader(obs)
 
     def register(self, obs: np.ndarray) -> np.ndarray:
         """Ŵ: the present wind and the preview on the step grid, m/s up."""

@@ -69,6 +69,9 @@ class AgentSpec:
         The env's wind preview (observation entries ``wind_ahead_*``: a forward-looking lidar); 0: none.
     peak_weight, band_weight, band_ft
         Reward shaping in training (:class:`ShapedReward`); 0: the env's reward.
+    controls
+        The env's action channels (``("elevator", "throttle")``: the agent, and its residual base, also move the
+        throttle; an LQR base is then the autothrottle design of :mod:`agents.lqr`).
     """
 
     residual: str | None = None
@@ -78,21 +81,28 @@ class AgentSpec:
     peak_weight: float = 0.0
     band_weight: float = 0.0
     band_ft: float = 150.0
+    controls: tuple[str, ...] = ("elevator",)
 
     def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
+        return {**asdict(self), "controls": list(self.controls)}
 
     @classmethod
     def from_dict(cls, values: dict[str, Any] | None) -> AgentSpec:
         """From :meth:`as_dict` (unknown keys ignored, missing ones default)."""
         names = {f.name for f in fields(cls)}
-        return cls(**{k: v for k, v in (values or {}).items() if k in names})
+        kept = {k: v for k, v in (values or {}).items() if k in names}
+        if "controls" in kept:
+            kept["controls"] = tuple(kept["controls"])
+        return cls(**kept)
 
     def env_kwargs(self) -> dict[str, Any]:
-        """Constructor arguments of the env the agent observes (the preview)."""
-        if self.preview_points <= 0:
-            return {}
-        return {"preview_s": float(self.preview_s), "preview_points": int(self.preview_points)}
+        """Constructor arguments of the env the agent observes (the preview, the action channels)."""
+        kwargs: dict[str, Any] = {}
+        if self.preview_points > 0:
+            kwargs.update(preview_s=float(self.preview_s), preview_points=int(self.preview_points))
+        if self.controls != ("elevator",):
+            kwargs["controls"] = tuple(self.controls)
+        return kwargs
 
     def wrap(self, env: gym.Env) -> gym.Env:
         """``env`` (built with :meth:`env_kwargs`) with the training reward and the residual action."""

@@ -300,10 +300,12 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
               help="Reward shaping: weight on (|dh|/band - 1)^2 outside the altitude band.")
 @click.option("--band-ft", type=click.FloatRange(min=0.0, min_open=True), default=150.0, show_default=True,
               help="Reward shaping: half-width of the altitude band, ft (below 150: the term starts before the limit).")
+@click.option("--controls", default="elevator", show_default=True,
+              help="The env's action channels, comma separated (e.g. elevator,throttle: an autothrottle too).")
 def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, checkpoint_every: int,
          eval_every: int, winds: str | None, vec: str, reward_weight: tuple[str, ...], frame_stack: int,
          residual: str | None, residual_scale: float, preview_s: float, preview_points: int, peak_weight: float,
-         band_weight: float, band_ft: float) -> None:
+         band_weight: float, band_ft: float, controls: str) -> None:
     """Train a stable-baselines3 agent on the plunge env (see the module docstring for what is written)."""
     weights = {}
     for item in reward_weight:
@@ -314,7 +316,14 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
             sep = ""
         if not sep:
             raise click.BadParameter(f"{item!r} is not NAME=VALUE", param_hint="--reward-weight")
-    agent = AgentSpec(residual, residual_scale, preview_s, preview_points, peak_weight, band_weight, band_ft)
+    channels = tuple(c.strip() for c in controls.split(",") if c.strip())
+    from turbenv.envs.channels import CHANNELS
+
+    if not channels or any(c not in CHANNELS for c in channels) or len(set(channels)) != len(channels):
+        raise click.BadParameter(f"distinct names among {', '.join(CHANNELS)}, got {controls!r}",
+                                 param_hint="--controls")
+    agent = AgentSpec(residual, residual_scale, preview_s, preview_points, peak_weight, band_weight, band_ft,
+                      channels)
     t0 = time.perf_counter()
     model = train(algo, steps, seed, Path(out), n_envs, resume, checkpoint_every, eval_every, winds, vec,
                   weights or None, frame_stack, agent)

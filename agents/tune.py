@@ -16,6 +16,8 @@ Search:
 - PID (:class:`agents.pid.PIDGains`; τ_d fixed at 0.25 s): a 5 × 5 grid over (k_p, k_q) with the other gains at
   their defaults, then Nelder–Mead over (k_p, k_i, k_d, k_q, k_h) from the best grid point, within bounds.
 - LQR (:class:`agents.lqr.LQRWeights`): a grid over log10 (ρ_nz, ρ_h, ρ_u), then Nelder–Mead in the logs.
+- LQR with autothrottle (``lqr_throttle``: the env with ``controls=("elevator", "throttle")``): from the tuned
+  LQR's (ρ_nz, ρ_u), a grid over log10 (ρ_h, ρ_V), then Nelder–Mead over the logs of all four weights.
 
 The result goes to ``agents/gains.json`` with the search's record (objective, cases, evaluations, costs).
 Episodes run in a process pool (``--workers``).
@@ -52,6 +54,12 @@ PID_GRID = {"kp": (0.25, 0.5, 1.0, 2.0, 4.0), "kq": (0.5, 1.0, 2.0, 4.0, 8.0)}
 LQR_NAMES = ("rho_nz", "rho_h", "rho_u")
 LQR_LOG_BOUNDS = ((-1.0, 5.0), (-4.0, 3.0), (-1.0, 5.0))
 LQR_GRID = {"rho_nz": (0.0, 1.0, 2.0, 3.0, 4.0), "rho_h": (-3.0, -2.0, -1.0, 0.0), "rho_u": (0.0, 1.5, 3.0)}
+THROTTLE_NAMES = ("rho_nz", "rho_h", "rho_u", "rho_v")
+THROTTLE_LOG_BOUNDS = (*LQR_LOG_BOUNDS, (-1.0, 4.0))
+THROTTLE_GRID = {"rho_h": (-4.0, -2.0, 0.0, 2.0), "rho_v": (0.0, 1.0, 2.0, 3.0)}
+KINDS = ("pid", "lqr", "lqr_throttle")
+#: the env arguments of each controller's cases
+KIND_ENV: dict[str, dict[str, Any]] = {"lqr_throttle": {"controls": ("elevator", "throttle")}}
 
 
 @dataclass(frozen=True)
@@ -71,20 +79,27 @@ def make_policy(kind: str, params: dict[str, float], env: Any) -> Any:
     """A PID damper or LQR with ``params`` (PIDGains fields, or LQRWeights fields) for ``env``."""
     if kind == "pid":
         return PIDDamper.from_env(env, PIDGains(**params))
-    if kind == "lqr":
+    if kind in ("lqr", "lqr_throttle"):
         return LQRPolicy.from_env(env, LQRWeights(**params))
-    raise ValueError(f"unknown controller {kind!r} (pid or lqr)")
+    raise ValueError(f"unknown controller {kind!r} ({', '.join(KINDS)})")
 
 
-_ENVS: dict[str, Any] = {}
+_ENVS: dict[tuple[str, str], Any] = {}
+
+
+def case_env(kind: str, wind: str) -> Any:
+    """The evaluation env of ``wind`` for controller ``kind`` (made once per process)."""
+    kwargs = KIND_ENV.get(kind, {})
+    key = (wind, repr(sorted(kwargs.items())))
+    if key not in _ENVS:
+        _ENVS[key] = make_eval_env(wind, **kwargs)
+    return _ENVS[key]
 
 
 def run_case(task: tuple[str, dict[str, float], Case]) -> dict[str, float]:
-    """The metrics of one case (the env of each wind file is made once per process)."""
+    """The metrics of one case."""
     kind, params, case = task
-    if case.wind not in _ENVS:
-        _ENVS[case.wind] = make_eval_env(case.wind)
-    env = _ENVS[case.wind]
+    env = case_env(kind, case.wind)
     ep = run_episode(env, make_policy(kind, params, env), seed=0, options={"flip_sign": case.flip},
                      max_steps=TUNE_STEPS)
     return episode_metrics(ep.trajectory, ep.terminated)
@@ -156,6 +171,23 @@ def search_lqr(objective: Objective, maxfev: int) -> dict[str, float]:
     return objective.best()[0]
 
 
+def search_lqr_throttle(objective: Objective, maxfev: int, start: dict[str, float]) -> dict[str, float]:
+    """From the tuned LQR's weights ``start``: grid over log10 (ρ_h, ρ_V), then bounded Nelder–Mead over the logs
+    of (ρ_nz, ρ_h, ρ_u, ρ_V) (module docstring)."""
+
+    def params(logs: Sequence[float]) -> dict[str, float]:
+        return {n: float(10.0**v) for n, v in zip(THROTTLE_NAMES, logs, strict=True)}
+
+    for rho_h, rho_v in itertools.product(THROTTLE_GRID["rho_h"], THROTTLE_GRID["rho_v"]):
+        objective(params([math.log10(start["rho_nz"]), rho_h, math.log10(start["rho_u"]), rho_v]))
+    best, _ = objective.best()
+    x0 = np.array([math.log10(best[n]) for n in THROTTLE_NAMES])
+    minimize(lambda x: objective(params(x)), x0, method="Nelder-Mead", bounds=THROTTLE_LOG_BOUNDS,
+             options={"maxfev": maxfev, "xatol": 1e-3, "fatol": 1e-4,
+                      "initial_simplex": x0 + np.vstack([np.zeros(4), 0.5 * np.eye(4)])})
+    return objective.best()[0]
+
+
 def search_record(objective: Objective, seconds: float, baseline: float) -> dict[str, Any]:
     """What goes into the gains file's ``search`` entry."""
     return {"objective": "mean over cases of peak|dnz| + 0.25 max(0, peak|dh|/150ft - 1) + 0.005 rms elevator rate "
@@ -171,14 +203,15 @@ def stick_cost(cases: Sequence[Case], mapper: Callable[..., Any]) -> float:
 
 
 @click.command()
-@click.option("--which", default="pid,lqr", show_default=True, help="Controllers to tune (comma separated).")
+@click.option("--which", default="pid,lqr,lqr_throttle", show_default=True,
+              help="Controllers to tune, comma separated (lqr_throttle starts from the stored lqr weights).")
 @click.option("--winds", default=str(TRAIN_WINDS), show_default=True, help="Training wind files (folder).")
 @click.option("--maxfev", default=60, show_default=True, help="Nelder-Mead evaluations after the grid.")
 @click.option("--workers", default=2, show_default=True, help="Processes running episodes.")
 @click.option("--out", default=None, help="Gains file (default agents/gains.json).")
 def main(which: str, winds: str, maxfev: int, workers: int, out: str | None) -> None:
-    """Tune the PID damper and the LQR on the training winds and store the gains."""
-    from agents.gains import GAINS_FILE, save_gains
+    """Tune the PID damper, the LQR and the LQR with autothrottle on the training winds and store the gains."""
+    from agents.gains import GAINS_FILE, load_gains, save_gains
     from agents.lqr import design
 
     path = Path(out) if out else GAINS_FILE
@@ -187,15 +220,22 @@ def main(which: str, winds: str, maxfev: int, workers: int, out: str | None) -> 
         baseline = stick_cost(cases, pool.map)
         click.echo(f"{len(cases)} cases; stick-fixed cost {baseline:.4f}")
         for kind in [k.strip() for k in which.split(",") if k.strip()]:
+            if kind not in KINDS:
+                raise click.BadParameter(f"unknown controller {kind!r} ({', '.join(KINDS)})", param_hint="--which")
             t0 = time.perf_counter()
             objective = Objective(kind, cases, pool.map)
-            best = (search_pid if kind == "pid" else search_lqr)(objective, maxfev)
+            if kind == "pid":
+                best = search_pid(objective, maxfev)
+            elif kind == "lqr":
+                best = search_lqr(objective, maxfev)
+            else:
+                best = search_lqr_throttle(objective, maxfev, load_gains(path)["lqr"]["weights"])
             record = search_record(objective, time.perf_counter() - t0, baseline)
             if kind == "pid":
                 save_gains("pid", {"gains": best, "search": record}, path)
             else:
-                gain = design(make_eval_env(cases[0].wind), LQRWeights(**best)).K
-                save_gains("lqr", {"weights": best, "K": gain.tolist(), "search": record}, path)
+                gain = design(make_eval_env(cases[0].wind, **KIND_ENV.get(kind, {})), LQRWeights(**best)).K
+                save_gains(kind, {"weights": best, "K": gain.tolist(), "search": record}, path)
             click.echo(f"{kind}: cost {record['cost_best']:.4f} after {record['evaluations']} evaluations "
                        f"({record['wall_s']:.0f} s): {best}")
 

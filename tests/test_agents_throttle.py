@@ -1,0 +1,102 @@
+"""agents/: the LQR and preview LQR with the throttle as a second input (autothrottle), the tuned weights of
+``lqr_throttle``, and an agent whose env has a throttle channel (spec, training CLI, evaluation names)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+from _agents_common import REPO
+from click.testing import CliRunner
+
+from agents.envs import make_eval_env
+from agents.evaluate import policy_factory
+from agents.gains import load_gains
+from agents.lqr import STATES, THROTTLE_CONTROLS, THRUST_STATE, LQRPolicy, LQRWeights, _native, design
+from agents.metrics import episode_metrics, run_episode
+from agents.spec import AgentSpec
+from turbenv.envs import kernel as K
+
+pytestmark = pytest.mark.rl
+
+
+@pytest.fixture(scope="module")
+def downdraft(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Still air, then a 3 m/s downdraft held for 60 s (ramped in and out over 5 s): a long push that costs a
+    fixed-thrust aircraft airspeed and height."""
+    t = np.arange(0.0, 90.0 + 1e-9, 0.125)
+    ramp = np.clip((t - 5.0) / 5.0, 0.0, 1.0) * np.clip((70.0 - t) / 5.0, 0.0, 1.0)
+    path = tmp_path_factory.mktemp("wind") / "downdraft.csv"
+    pd.DataFrame({"time_s": t, "wind_up_mps": -3.0 * ramp}).to_csv(path, index=False)
+    return path
+
+
+def test_throttle_design_adds_the_thrust_state_and_stays_stable(downdraft: Path) -> None:
+    env = make_eval_env(downdraft, controls=THROTTLE_CONTROLS)
+    stored = load_gains()["lqr_throttle"]
+    lin = design(env, LQRWeights(**stored["weights"]))
+    assert lin.states == (*STATES, THRUST_STATE)
+    assert lin.K.shape == (2, len(STATES) + 1) and lin.B.shape == (len(STATES) + 1, 2)
+    assert np.all(lin.poles.real < 0)
+    np.testing.assert_allclose(stored["K"], lin.K, rtol=1e-6)  # the stored gain is the stored weights'
+    # the throttle drives only the engine directly; the elevator not the engine
+    assert lin.B[lin.states.index(THRUST_STATE), 1] > 0 and lin.B[lin.states.index(THRUST_STATE), 0] == 0
+    # a slow aircraft opens the throttle (positive action for a negative airspeed deviation)
+    assert lin.K[1, lin.states.index("V")] > 0
+
+
+def test_policy_reads_the_thrust_deviation_from_the_observation(downdraft: Path) -> None:
+    env = make_eval_env(downdraft, controls=THROTTLE_CONTROLS)
+    policy = LQRPolicy.from_env(env)
+    obs, _ = env.reset(seed=0)
+    for _ in range(40):
+        obs, *_ = env.step(np.array([0.0, 0.8], dtype=np.float32))
+    base = env.unwrapped
+    x = policy.state(obs)
+    thrust_dev = base.x[K.THRUST] - base.trim.state[K.THRUST]
+    assert thrust_dev > 1e3
+    assert x[-1] == pytest.approx(thrust_dev, rel=1e-5)
+
+
+def test_autothrottle_holds_height_and_airspeed_a_fixed_thrust_loses(downdraft: Path) -> None:
+    results = {}
+    for name, kwargs in (("lqr", {}), ("lqr-throttle", {"controls": THROTTLE_CONTROLS})):
+        env = make_eval_env(downdraft, **kwargs)
+        ep = run_episode(env, LQRPolicy.from_env(env))
+        m = episode_metrics(ep.trajectory, ep.terminated)
+        results[name] = (m["peak_alt_dev_ft"], float(np.abs(ep.trajectory.airspeed_dev_mps).max()))
+    assert results["lqr-throttle"][0] < 0.8 * results["lqr"][0], results  # measured 0.68
+    assert results["lqr-throttle"][1] < 0.8 * results["lqr"][1], results  # measured 0.67
+
+
+def test_native_design_env_of_a_foreign_plant_has_the_same_channels() -> None:
+    env = make_eval_env(REPO / "data" / "winds" / "train" / "cat_severe_s101.csv", controls=THROTTLE_CONTROLS,
+                        throttle_range=0.2)
+    foreign = SimpleNamespace(unwrapped=SimpleNamespace(channels=env.unwrapped.channels, plant=object()))
+    native = _native(foreign)
+    assert [c.name for c in native.channels] == list(THROTTLE_CONTROLS)
+    assert native.channels[1].half_range == pytest.approx(0.2)
+    assert native.channels[0].half_range == pytest.approx(env.unwrapped.channels[0].half_range)
+
+
+def test_agent_spec_records_the_controls() -> None:
+    spec = AgentSpec(residual="lqr-preview", preview_s=2.0, preview_points=8, controls=THROTTLE_CONTROLS)
+    again = AgentSpec.from_dict(spec.as_dict())
+    assert again == spec and again.controls == THROTTLE_CONTROLS
+    assert spec.env_kwargs() == {"preview_s": 2.0, "preview_points": 8, "controls": THROTTLE_CONTROLS}
+    assert AgentSpec().env_kwargs() == {}  # an elevator-only spec leaves the env's default
+    assert AgentSpec.from_dict({"residual": "lqr"}).controls == ("elevator",)  # specs recorded before controls
+
+
+def test_evaluation_names_and_training_cli_for_the_throttle() -> None:
+    from agents.train import main
+
+    for name, preview in (("lqr-throttle", False), ("lqr-preview-throttle", True)):
+        label, builder = policy_factory(name)
+        assert label == name and builder.env_kwargs["controls"] == THROTTLE_CONTROLS
+        assert ("preview_points" in builder.env_kwargs) == preview
+    result = CliRunner().invoke(main, ["--steps", "10", "--out", "unused", "--controls", "elevator,thrust"])
+    assert result.exit_code == 2 and "--controls" in result.output and "thrust" in result.output
