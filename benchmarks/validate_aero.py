@@ -19,6 +19,11 @@ For the shipped flight and every flight of ``turbenv validate`` (:data:`VALIDATI
 C_mδe is not compared (NaN) where the elevator does not move (stick-fixed flights: its identification-band
 standard deviation below 0.1°, the recorder's noise and 13-bit steps).
 
+* ``*_jk_pct``: each derivative's time-blocked jackknife standard error in % of its value
+  (:mod:`turbenv.estimate.jackknife`); ``identified``: every compared derivative has 2 se within 20 %, i.e. the
+  record itself says its derivatives are determined to the accuracy asked; ``within_20pct_identified`` is
+  ``within_20pct`` over the identified derivatives only.
+
 ``--models A320,B747,MD11,787-8`` flies instead the five flights per aircraft of ``validate_models.py`` (each at
 its own cruise condition; the derivatives are JSBSim's for that aircraft and trim).
 
@@ -40,6 +45,7 @@ import pandas as pd
 
 from turbenv.aircraft import load_aircraft
 from turbenv.estimate.identify import fit_aerodynamics, fit_two_pass, identification_frame, trim_inputs
+from turbenv.estimate.jackknife import derivative_jackknife
 from turbenv.estimate.reconstruct import reconstruct
 from turbenv.estimate.validation import VALIDATION_FLIGHTS, markdown_table, read_truth, truth_coefficients
 from turbenv.fdr import read_fdr
@@ -84,6 +90,15 @@ def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
         row[f"ols_{ours}_err_pct"] = 100.0 * (ols[jsb] / theirs[jsb] - 1.0) if compared else float("nan")
     errors = [float(row[f"{o}_err_pct"]) for o, _ in DERIVATIVES]  # type: ignore[arg-type]
     row["within_20pct"] = all(abs(e) <= 20.0 for e in errors if np.isfinite(e))
+    if not single_pass:  # the jackknife of the estimator's own (two-pass) identification
+        spread = derivative_jackknife(rec)
+        kept = []
+        for (ours, _), e in zip(DERIVATIVES, errors, strict=True):
+            row[f"{ours}_jk_pct"] = 100.0 * spread[ours].relative_se if np.isfinite(e) else float("nan")
+            if np.isfinite(e) and spread[ours].identified():
+                kept.append(e)
+        row["identified"] = len(kept) == sum(np.isfinite(e) for e in errors)
+        row["within_20pct_identified"] = all(abs(e) <= 20.0 for e in kept)
     return row
 
 

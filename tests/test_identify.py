@@ -72,3 +72,27 @@ def test_the_regressor_as_its_own_instrument_gives_least_squares(rec) -> None:
     for coef in ("CZ", "Cm"):
         np.testing.assert_allclose(iv.coefficient(coef, train), ols.coefficient(coef, train), rtol=0, atol=1e-6)
     assert "instrumental variables" in iv.metadata["training"]
+
+
+def test_a_left_out_time_block_leaves_its_rows_out(rec) -> None:
+    whole = fit_aerodynamics(rec, quasi_steady=True, holdout=False)
+    part = fit_aerodynamics(rec, quasi_steady=True, holdout=False, exclude_s=(40.0, 80.0))
+    train, _ = identification_frame(rec)
+    t = rec.t[train.index.to_numpy()]
+    inside = int(((t >= 40.0) & (t < 80.0)).sum())
+    assert inside > 0
+    assert whole.scores["Cm"]["n_samples"] - part.scores["Cm"]["n_samples"] == inside
+    assert "40-80 s left out" in part.metadata["training"]
+
+
+def test_models_without_a_hold_out_save_and_load(rec, tmp_path: Path) -> None:
+    """Scores that were not measured (NaN) are written as null and come back as NaN."""
+    from turbenv.aero.aerodynamics import FuzzyAerodynamics
+
+    aero = fit_aerodynamics(rec, quasi_steady=True, holdout=False)
+    assert np.isnan(aero.scores["CZ"]["r2_test"])
+    aero.save(tmp_path / "m.json")
+    back = FuzzyAerodynamics.load(tmp_path / "m.json")
+    assert np.isnan(back.scores["CZ"]["r2_test"]) and back.scores["CZ"]["r2_train"] == aero.scores["CZ"]["r2_train"]
+    train, _ = identification_frame(rec)
+    np.testing.assert_array_equal(back.coefficient("Cm", train), aero.coefficient("Cm", train))

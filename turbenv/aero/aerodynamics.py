@@ -14,6 +14,7 @@ f_α, Z_α̇, Y_β̇, and the control derivatives) are central differences of th
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -201,8 +202,13 @@ class FuzzyAerodynamics:
 
     # ------------------------------------------------------------------ files
     def save(self, path: str | Path) -> None:
-        """Write the six models and the metadata to one versioned JSON file (atomically)."""
-        save_models(path, self.models, self.metadata)
+        """Write the six models and the metadata to one versioned JSON file (atomically); a score that was not
+        measured (NaN: no hold-out, no reference) is written as null and read back as NaN."""
+        meta = dict(self.metadata)
+        if "scores" in meta:
+            meta["scores"] = {c: {k: None if isinstance(v, float) and math.isnan(v) else v for k, v in s.items()}
+                              for c, s in meta["scores"].items()}
+        save_models(path, self.models, meta)
 
     @classmethod
     def load(cls, path: str | Path) -> FuzzyAerodynamics:
@@ -217,4 +223,7 @@ class FuzzyAerodynamics:
             if tuple(models[c].input_names) != names:
                 raise InputError(f"model {c} has inputs {list(models[c].input_names)}, expected {list(names)}",
                                  path, f"models.{c}")
+        if isinstance(meta.get("scores"), dict):
+            meta["scores"] = {c: {k: math.nan if v is None else v for k, v in s.items()} if isinstance(s, dict) else s
+                              for c, s in meta["scores"].items()}
         return cls({c: models[c] for c in COEFFICIENTS}, meta)

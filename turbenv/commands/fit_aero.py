@@ -19,8 +19,12 @@ from turbenv.commands._common import fdr_arguments, load_inputs
               help="Least squares on the vane's α only (no second pass with α from the normal force as instrument).")
 @click.option("--truth", "truth_path", type=click.Path(exists=True, dir_okay=False), default=None,
               help="A synthetic flight's truth.csv: also score the held-out predictions against its coefficients.")
+@click.option("--jackknife", is_flag=True,
+              help="Also print the quasi-steady C_Lα, C_mα, C_mδe at the opening trim with their time-blocked "
+                   "jackknife standard errors, and whether the record identifies them (2 se within 20 %).")
 def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, output: str, plots: str | None,
-             n_alpha_mf: int, quasi_steady: bool, single_pass: bool, truth_path: str | None) -> None:
+             n_alpha_mf: int, quasi_steady: bool, single_pass: bool, truth_path: str | None,
+             jackknife: bool) -> None:
     """Fit the fuzzy-logic models C_X, C_Y, C_Z, C_l, C_m, C_n to FDR and write OUTPUT.
 
     The models are identified as the estimator does (two passes: the second takes α̇ and k₁ from the fused α
@@ -43,6 +47,13 @@ def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, output: str, plo
         against = f", held-out R² {s['r2_test_reference']:.3f} against the truth" if reference else ""
         click.echo(f"{coef:>2}: R train {s['R_train']:.3f}  R held-out {s['R_test']:.3f}  "
                    f"(R² {s['r2_train']:.3f} / {s['r2_test']:.3f}, {s['n_samples']} samples{against})")
+    if jackknife:
+        from turbenv.estimate.jackknife import N_BLOCKS, derivative_jackknife
+
+        for name, d in derivative_jackknife(rec, n_alpha_mf=n_alpha_mf).items():
+            verdict = "identified" if d.identified() else "NOT identified by this record"
+            click.echo(f"{name:>8}: {d.value:+.4f} /rad, jackknife se {d.se:.4f} ({100 * d.relative_se:.1f} %, "
+                       f"{N_BLOCKS} time blocks): {verdict}")
     if plots:
         from turbenv.estimate.plots import plot_coefficients
 

@@ -20,7 +20,9 @@ other five on the 8 Hz clock with the fused α as their α (:func:`treatment` wi
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import pandas as pd
@@ -135,6 +137,7 @@ def fit_aerodynamics(
     holdout: bool = True,
     reference: dict[str, np.ndarray] | None = None,
     alpha_instrument: np.ndarray | None = None,
+    exclude_s: tuple[float, float] | None = None,
 ) -> FuzzyAerodynamics:
     """The six fuzzy models of a reconstruction; ``alpha`` (e.g. the fused α) gives α̇ and k₁ when given.
 
@@ -143,7 +146,8 @@ def fit_aerodynamics(
     :func:`turbenv.estimate.validation.truth_coefficients` of a synthetic flight) is treated like the
     identification targets and scores the held-out predictions against it too. ``alpha_instrument`` (on the
     base clock; e.g. :attr:`turbenv.estimate.alpha.FusedAlpha.alpha_lift`, α from the normal force alone) fits
-    by instrumental variables against the vane's noise (:func:`instrument_frame`).
+    by instrumental variables against the vane's noise (:func:`instrument_frame`). ``exclude_s = (t0, t1)``
+    leaves the training rows with t0 <= t < t1 out (a time block, for :mod:`turbenv.estimate.jackknife`).
     """
     from turbenv.aircraft.loader import aircraft_to_dict
 
@@ -171,9 +175,36 @@ def fit_aerodynamics(
     if alpha_instrument is not None:
         inst = {c: instrument_frame(rec, f, alpha_instrument, t) for c, (f, t) in frames.items()}
         meta["training"] += "; instrumental variables: α from the normal force as the vane's instrument"
+    if exclude_s is not None:
+        t0, t1 = exclude_s
+        frames = {c: (_outside(rec, f, t0, t1), t) for c, (f, t) in frames.items()}
+        ref = {c: _outside(rec, f, t0, t1) for c, f in ref.items()} if ref else None
+        inst = {c: _outside(rec, f, t0, t1) for c, f in inst.items()} if inst else None
+        meta["training"] += f"; rows of {t0:g}-{t1:g} s left out"
     return FuzzyAerodynamics.fit_frame({c: f for c, (f, _) in frames.items()}, None, n_alpha_mf=n_alpha_mf,
                                        metadata=meta, quasi_steady=quasi_steady, holdout=holdout, reference=ref,
                                        instruments=inst)
+
+
+def _outside(rec: Reconstruction, frame: pd.DataFrame, t0: float, t1: float) -> pd.DataFrame:
+    """The rows of an identification frame (indexed by base-clock row) outside t0 <= t < t1."""
+    t = rec.t[frame.index.to_numpy()]
+    return frame[(t < t0) | (t >= t1)]
+
+
+Fitter = Callable[..., FuzzyAerodynamics]
+"""A final fit with the passes before it done: keyword arguments ``holdout``, ``reference``, ``exclude_s`` of
+:func:`fit_aerodynamics`."""
+
+
+def fusion_fitter(rec: Reconstruction, first: FuzzyAerodynamics, n_alpha_mf: int = 5,
+                  quasi_steady: bool = False) -> tuple[Fitter, FusedAlpha]:
+    """The second pass's fit, α fused through ``first``'s C_Z (:func:`turbenv.estimate.alpha.best_fusion`) giving
+    α̇ and k₁ and α from the normal force alone as the vane's instrument; and the fusion."""
+    fused, _ = best_fusion(rec.frame, first, rec.record["aoa"], rec.biases.values.get("aoa_bias", 0.0))
+    fit = partial(fit_aerodynamics, rec, n_alpha_mf, alpha=fused.alpha, quasi_steady=quasi_steady,
+                  alpha_instrument=fused.alpha_lift)
+    return fit, fused
 
 
 def refit_with_fusion(
@@ -184,12 +215,18 @@ def refit_with_fusion(
     holdout: bool = True,
     reference: dict[str, np.ndarray] | None = None,
 ) -> tuple[FuzzyAerodynamics, FusedAlpha]:
-    """The second identification pass: α fused through ``first``'s C_Z (:func:`turbenv.estimate.alpha.best_fusion`)
-    gives α̇ and k₁, and α from the normal force alone is the vane's instrument. Returns the models and the fusion."""
-    fused, _ = best_fusion(rec.frame, first, rec.record["aoa"], rec.biases.values.get("aoa_bias", 0.0))
-    aero = fit_aerodynamics(rec, n_alpha_mf, alpha=fused.alpha, quasi_steady=quasi_steady, holdout=holdout,
-                            reference=reference, alpha_instrument=fused.alpha_lift)
-    return aero, fused
+    """The second identification pass (:func:`fusion_fitter`): the models and the fusion."""
+    fit, fused = fusion_fitter(rec, first, n_alpha_mf, quasi_steady)
+    return fit(holdout=holdout, reference=reference), fused
+
+
+def two_pass_fitter(rec: Reconstruction, n_alpha_mf: int = 5, quasi_steady: bool = False) -> Fitter:
+    """The estimator's final fit with the first pass done: the second pass (:func:`fusion_fitter`) when the first
+    pass's C_Z carries α (training R² >= :data:`MIN_FUSION_R2`), else the first pass again (vane α, least squares)."""
+    first = fit_aerodynamics(rec, n_alpha_mf, quasi_steady=quasi_steady, holdout=False)
+    if first.scores["CZ"]["r2_train"] < MIN_FUSION_R2:
+        return partial(fit_aerodynamics, rec, n_alpha_mf, quasi_steady=quasi_steady)
+    return fusion_fitter(rec, first, n_alpha_mf, quasi_steady)[0]
 
 
 def fit_two_pass(
@@ -199,12 +236,8 @@ def fit_two_pass(
     holdout: bool = True,
     reference: dict[str, np.ndarray] | None = None,
 ) -> FuzzyAerodynamics:
-    """The models as the estimator identifies them: :func:`refit_with_fusion` when the first pass's C_Z carries
-    α (training R² >= :data:`MIN_FUSION_R2`), else the first pass (vane α, least squares)."""
-    first = fit_aerodynamics(rec, n_alpha_mf, quasi_steady=quasi_steady, holdout=False)
-    if first.scores["CZ"]["r2_train"] < MIN_FUSION_R2:
-        return fit_aerodynamics(rec, n_alpha_mf, quasi_steady=quasi_steady, holdout=holdout, reference=reference)
-    return refit_with_fusion(rec, first, n_alpha_mf, quasi_steady, holdout, reference)[0]
+    """The models as the estimator identifies them (:func:`two_pass_fitter`)."""
+    return two_pass_fitter(rec, n_alpha_mf, quasi_steady)(holdout=holdout, reference=reference)
 
 
 def instrument_frame(

@@ -1,0 +1,69 @@
+"""turbenv.estimate.jackknife: the time-blocked jackknife that says whether a record identifies its derivatives."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from click.testing import CliRunner
+
+from turbenv.aircraft import load_aircraft
+from turbenv.estimate.jackknife import DerivativeSpread, block_edges, derivative_jackknife
+from turbenv.estimate.reconstruct import reconstruct
+from turbenv.fdr import read_fdr
+from turbenv.paths import DEFAULT_FLIGHT
+
+
+def test_standard_error_and_verdict_of_known_blocks() -> None:
+    d = DerivativeSpread(2.0, (1.0, 2.0, 3.0))
+    assert d.se == pytest.approx(math.sqrt(2.0 / 3.0 * 2.0))
+    assert d.relative_se == pytest.approx(d.se / 2.0)
+    assert not d.identified() and d.identified(tolerance=1.2)
+    assert DerivativeSpread(-5.0, (-5.1, -4.9, -5.0, -5.05)).identified()
+    assert DerivativeSpread(0.0, (0.1, -0.1)).relative_se == math.inf
+
+
+def test_block_edges_cover_the_record_in_equal_blocks() -> None:
+    t = np.arange(0.0, 300.0 + 1e-9, 0.125)
+    edges = block_edges(t, 5)
+    assert edges.size == 6 and edges[0] == 0.0 and edges[-1] > t[-1]
+    np.testing.assert_allclose(np.diff(edges), 60.0)
+    counts = np.histogram(t, edges)[0]
+    assert counts.sum() == t.size
+    with pytest.raises(ValueError, match="at least 2"):
+        block_edges(t, 1)
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    return reconstruct(read_fdr(DEFAULT_FLIGHT / "fdr.csv"), load_aircraft(DEFAULT_FLIGHT / "aircraft.json"))
+
+
+def test_the_shipped_flight_identifies_its_derivatives(shipped) -> None:
+    spread = derivative_jackknife(shipped)
+    assert set(spread) == {"CL_alpha", "Cm_alpha", "Cm_elev"}
+    for name, d in spread.items():
+        assert len(d.blocks) == 5
+        assert d.identified() and d.relative_se < 0.1, (name, d)
+
+
+def test_a_frozen_elevator_is_reported_as_not_identifying_cm_de(tmp_path: Path) -> None:
+    # the shipped record with its elevator channel held at the median (plus 0.01° noise): nothing moves it
+    from turbenv.cli import cli
+
+    frame = pd.read_csv(DEFAULT_FLIGHT / "fdr.csv")
+    v = frame["elev_deg"].to_numpy()
+    rows = np.isfinite(v)
+    noise = 0.01 * np.random.default_rng(0).standard_normal(rows.sum())
+    frame.loc[rows, "elev_deg"] = np.round(np.nanmedian(v) + noise, 3)
+    frame.to_csv(tmp_path / "fdr.csv", index=False)
+    result = CliRunner().invoke(cli, ["fit-aero", str(tmp_path / "fdr.csv"), "--aircraft",
+                                       str(DEFAULT_FLIGHT / "aircraft.json"), "-o", str(tmp_path / "m.json"),
+                                       "--quasi-steady", "--jackknife"])
+    assert result.exit_code == 0, result.output
+    lines = {line.split(":")[0].strip(): line for line in result.output.splitlines() if "jackknife se" in line}
+    assert "NOT identified" in lines["Cm_elev"], result.output
+    assert "NOT identified" not in lines["CL_alpha"], result.output  # the lift slope needs no elevator
