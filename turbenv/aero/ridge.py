@@ -100,9 +100,20 @@ def ridge_path_iv(eq: NormalEquations, n_rules: int, ridges: np.ndarray) -> np.n
     out = np.empty((n_rules, p0, len(ridges)))
     for k, ridge in enumerate(ridges):
         bottom = np.hstack([blocks.sum(axis=2).reshape(n_rules * p0, p0), c + ridge * np.eye(n_rules * p0)])
-        sol = np.linalg.lstsq(np.vstack([top, bottom]), rhs, rcond=None)[0]
+        sol = _lstsq(np.vstack([top, bottom]), rhs)
         out[:, :, k] = sol[p0:].reshape(n_rules, p0) + sol[:p0]
     return out
+
+
+def _lstsq(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Minimum-norm least squares; LAPACK's SVD driver can fail to converge on a rank-deficient system (frozen
+    inputs leave zero rows and columns), where QR with column pivoting (``gelsy``) still solves it."""
+    try:
+        return np.linalg.lstsq(a, b, rcond=None)[0]
+    except np.linalg.LinAlgError:
+        from scipy.linalg import lstsq
+
+        return lstsq(a, b, lapack_driver="gelsy")[0]
 
 
 def _pinv_sym(a: np.ndarray) -> np.ndarray:
