@@ -28,7 +28,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
@@ -155,37 +155,36 @@ def _simplex(x0: np.ndarray, bounds: Sequence[tuple[float, float]]) -> np.ndarra
     return np.array(rows)
 
 
-def search_lqr(objective: Objective, maxfev: int) -> dict[str, float]:
-    """Grid over log10 (ρ_nz, ρ_h, ρ_u), then bounded Nelder–Mead in the logs (module docstring)."""
+def log_weight_search(objective: Objective, names: Sequence[str], bounds: Sequence[tuple[float, float]],
+                      grid: Iterable[Sequence[float]], maxfev: int) -> dict[str, float]:
+    """Evaluate the log10 weight vectors of ``grid`` (over ``names``), then bounded Nelder–Mead in the logs from
+    the best of them (simplex: that point and +0.5 in each log)."""
 
     def params(logs: Sequence[float]) -> dict[str, float]:
-        return {n: float(10.0**v) for n, v in zip(LQR_NAMES, logs, strict=True)}
+        return {n: float(10.0**v) for n, v in zip(names, logs, strict=True)}
 
-    for logs in itertools.product(*(LQR_GRID[n] for n in LQR_NAMES)):
+    for logs in grid:
         objective(params(logs))
     start, _ = objective.best()
-    x0 = np.array([math.log10(start[n]) for n in LQR_NAMES])
-    minimize(lambda x: objective(params(x)), x0, method="Nelder-Mead", bounds=LQR_LOG_BOUNDS,
+    x0 = np.array([math.log10(start[n]) for n in names])
+    minimize(lambda x: objective(params(x)), x0, method="Nelder-Mead", bounds=bounds,
              options={"maxfev": maxfev, "xatol": 1e-3, "fatol": 1e-4,
-                      "initial_simplex": x0 + np.vstack([np.zeros(3), 0.5 * np.eye(3)])})
+                      "initial_simplex": x0 + np.vstack([np.zeros(len(names)), 0.5 * np.eye(len(names))])})
     return objective.best()[0]
+
+
+def search_lqr(objective: Objective, maxfev: int) -> dict[str, float]:
+    """Grid over log10 (ρ_nz, ρ_h, ρ_u), then bounded Nelder–Mead in the logs (module docstring)."""
+    grid = itertools.product(*(LQR_GRID[n] for n in LQR_NAMES))
+    return log_weight_search(objective, LQR_NAMES, LQR_LOG_BOUNDS, grid, maxfev)
 
 
 def search_lqr_throttle(objective: Objective, maxfev: int, start: dict[str, float]) -> dict[str, float]:
     """From the tuned LQR's weights ``start``: grid over log10 (ρ_h, ρ_V), then bounded Nelder–Mead over the logs
     of (ρ_nz, ρ_h, ρ_u, ρ_V) (module docstring)."""
-
-    def params(logs: Sequence[float]) -> dict[str, float]:
-        return {n: float(10.0**v) for n, v in zip(THROTTLE_NAMES, logs, strict=True)}
-
-    for rho_h, rho_v in itertools.product(THROTTLE_GRID["rho_h"], THROTTLE_GRID["rho_v"]):
-        objective(params([math.log10(start["rho_nz"]), rho_h, math.log10(start["rho_u"]), rho_v]))
-    best, _ = objective.best()
-    x0 = np.array([math.log10(best[n]) for n in THROTTLE_NAMES])
-    minimize(lambda x: objective(params(x)), x0, method="Nelder-Mead", bounds=THROTTLE_LOG_BOUNDS,
-             options={"maxfev": maxfev, "xatol": 1e-3, "fatol": 1e-4,
-                      "initial_simplex": x0 + np.vstack([np.zeros(4), 0.5 * np.eye(4)])})
-    return objective.best()[0]
+    nz, u = math.log10(start["rho_nz"]), math.log10(start["rho_u"])
+    grid = ([nz, h, u, v] for h, v in itertools.product(THROTTLE_GRID["rho_h"], THROTTLE_GRID["rho_v"]))
+    return log_weight_search(objective, THROTTLE_NAMES, THROTTLE_LOG_BOUNDS, grid, maxfev)
 
 
 def search_record(objective: Objective, seconds: float, baseline: float) -> dict[str, Any]:

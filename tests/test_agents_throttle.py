@@ -100,3 +100,29 @@ def test_evaluation_names_and_training_cli_for_the_throttle() -> None:
         assert ("preview_points" in builder.env_kwargs) == preview
     result = CliRunner().invoke(main, ["--steps", "10", "--out", "unused", "--controls", "elevator,thrust"])
     assert result.exit_code == 2 and "--controls" in result.output and "thrust" in result.output
+
+
+def test_throttle_search_starts_from_the_lqr_weights_and_descends() -> None:
+    """The search's grid and Nelder–Mead on a known bowl (min at 10^1.3 in every weight): no env needed."""
+    from agents.tune import THROTTLE_GRID, THROTTLE_NAMES, search_lqr_throttle
+
+    class Bowl:
+        def __init__(self) -> None:
+            self.history: list[tuple[dict[str, float], float]] = []
+
+        def __call__(self, params: dict[str, float]) -> float:
+            cost = sum((np.log10(v) - 1.3) ** 2 for v in params.values())
+            self.history.append((dict(params), cost))
+            return cost
+
+        def best(self) -> tuple[dict[str, float], float]:
+            return min(self.history, key=lambda h: h[1])
+
+    bowl = Bowl()
+    best = search_lqr_throttle(bowl, 200, {"rho_nz": 1583.0, "rho_u": 2946.0})  # type: ignore[arg-type]
+    n_grid = len(THROTTLE_GRID["rho_h"]) * len(THROTTLE_GRID["rho_v"])
+    assert all(p["rho_nz"] == pytest.approx(1583.0) and p["rho_u"] == pytest.approx(2946.0)
+               for p, _ in bowl.history[:n_grid])
+    assert set(best) == set(THROTTLE_NAMES) and len(bowl.history) > n_grid
+    for name in THROTTLE_NAMES:
+        assert np.log10(best[name]) == pytest.approx(1.3, abs=0.05), best
