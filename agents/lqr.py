@@ -251,7 +251,8 @@ class LQRPolicy:
     def from_env(cls, env: Any, weights: LQRWeights | None = None) -> LQRPolicy:
         """Design for ``env`` with ``weights`` (default: the tuned ones, ``agents/gains.json``)."""
         lin = design(env, weights or tuned_weights(env))
-        return cls(ObservationMap.from_env(env), lin.K, "lqr", lin.states, trim_thrust(env))
+        thrust = trim_thrust(env) if THRUST_STATE in lin.states else 0.0  # (a JSBSim env: one more native env)
+        return cls(ObservationMap.from_env(env), lin.K, "lqr", lin.states, thrust)
 
     def state(self, obs: np.ndarray) -> np.ndarray:
         """The design state x̂ read from ``obs`` (SI units, deviations from the trim)."""

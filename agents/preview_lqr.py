@@ -24,6 +24,7 @@ import numpy as np
 
 from agents.lqr import (
     STATES,
+    THRUST_STATE,
     LQRWeights,
     StateReader,
     _native,
@@ -123,7 +124,9 @@ class PreviewLQRPolicy:
         horizon = max((preview_time(k) for k in omap.index if k.startswith("wind_ahead_")), default=0.0)
         kx, kw = preview_design(env, math.floor(horizon / omap.dt + 1e-9) * omap.dt, weights)
         trim = getattr(getattr(env, "unwrapped", env), "trim", None) or _native(env).trim  # the plant's own trim
-        return cls(omap, kx, kw, float(trim.aux[K.A_VA]), "lqr-preview", design_states(env), trim_thrust(env))
+        states = design_states(env)
+        thrust = trim_thrust(env) if THRUST_STATE in states else 0.0
+        return cls(omap, kx, kw, float(trim.aux[K.A_VA]), "lqr-preview", states, thrust)
 
     def state(self, obs: np.ndarray) -> np.ndarray:
         """x̂ in SI units, α_m for α (the design's state)."""
