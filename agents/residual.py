@@ -9,11 +9,15 @@ learns a correction on top; ``scale`` bounds what the correction can do (and its
 - :class:`ResidualPolicy`, the same sum as a :class:`~agents.policy.Policy` for evaluation (a trained
   correction, e.g. an :class:`~agents.policy.SB3Policy`, on a freshly built baseline);
 - :data:`BASES`, the baselines by name.
+
+``channels`` (names of the env's action channels) restricts the correction to those channels: the agent's action
+then has one entry per named channel, and the other channels get the baseline's action alone (e.g. the elevator
+corrected, the autothrottle left to the LQR).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -52,11 +56,29 @@ def base_policy(name: str, env: Any) -> Policy:
     return BASES[name](env)
 
 
-def combine(base_action: np.ndarray, correction: np.ndarray, scale: float) -> np.ndarray:
-    """``clip(base_action + scale · clip(correction, -1, 1), -1, 1)`` as float32."""
+def combine(base_action: np.ndarray, correction: np.ndarray, scale: float,
+            index: Sequence[int] | None = None) -> np.ndarray:
+    """``clip(base_action + scale · clip(correction, -1, 1), -1, 1)`` as float32; with ``index``, the correction
+    goes to those entries of the action only."""
     u = np.asarray(base_action, dtype=np.float64)
-    a = np.clip(np.asarray(correction, dtype=np.float64).reshape(u.shape), -1.0, 1.0)
-    return clip_action(u + float(scale) * a, u.size)
+    a = np.clip(np.asarray(correction, dtype=np.float64).reshape(-1), -1.0, 1.0)
+    full = np.zeros(u.shape)
+    if index is None:
+        full[:] = a.reshape(u.shape)
+    else:
+        full[list(index)] = a
+    return clip_action(u + float(scale) * full, u.size)
+
+
+def channel_index(env: Any, channels: Sequence[str] | None) -> list[int] | None:
+    """Positions of ``channels`` in ``env``'s action (None: all channels); ValueError for a channel it lacks."""
+    if channels is None:
+        return None
+    names = [ch.name for ch in getattr(getattr(env, "unwrapped", env), "channels", ())]
+    missing = [c for c in channels if c not in names]
+    if missing or not channels:
+        raise ValueError(f"residual channels {list(channels)} are not among the env's {names}")
+    return [names.index(c) for c in channels]
 
 
 class ResidualAction(gym.Wrapper):
@@ -71,14 +93,21 @@ class ResidualAction(gym.Wrapper):
         name of :data:`BASES`.
     scale
         Largest correction, in action units (> 0).
+    channels
+        The channels the correction acts on (module docstring; None: all). The wrapper's action space has one
+        entry per channel corrected.
     """
 
-    def __init__(self, env: gym.Env, base: Policy | str = "lqr", scale: float = 0.3) -> None:
+    def __init__(self, env: gym.Env, base: Policy | str = "lqr", scale: float = 0.3,
+                 channels: Sequence[str] | None = None) -> None:
         super().__init__(env)
         if not scale > 0:
             raise ValueError(f"the residual scale must be positive, got {scale}")
         self.base = base_policy(base, env) if isinstance(base, str) else base
         self.scale = float(scale)
+        self.index = channel_index(env, channels)
+        if self.index is not None:
+            self.action_space = gym.spaces.Box(-1.0, 1.0, (len(self.index),), np.float32)
         self._obs: np.ndarray | None = None
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -90,24 +119,27 @@ class ResidualAction(gym.Wrapper):
     def step(self, action: np.ndarray):
         if self._obs is None:
             raise RuntimeError("step() before reset()")
-        applied = combine(self.base.act(self._obs), action, self.scale)
+        applied = combine(self.base.act(self._obs), action, self.scale, self.index)
         obs, reward, terminated, truncated, info = self.env.step(applied)
         self._obs = obs
         return obs, reward, terminated, truncated, {**info, "applied_action": applied}
 
 
 class ResidualPolicy:
-    """``combine(base.act(obs), correction.act(obs), scale)`` as a :class:`~agents.policy.Policy`."""
+    """``combine(base.act(obs), correction.act(obs), scale, index)`` as a :class:`~agents.policy.Policy`
+    (``index``: the action entries the correction acts on, :func:`channel_index`; None: all)."""
 
-    def __init__(self, base: Policy, correction: Policy, scale: float, name: str | None = None) -> None:
+    def __init__(self, base: Policy, correction: Policy, scale: float, name: str | None = None,
+                 index: Sequence[int] | None = None) -> None:
         self.base = base
         self.correction = correction
         self.scale = float(scale)
         self.name = name or f"{base.name}+{correction.name}"
+        self.index = None if index is None else list(index)
 
     def reset(self) -> None:
         self.base.reset()
         self.correction.reset()
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        return combine(self.base.act(obs), self.correction.act(obs), self.scale)
+        return combine(self.base.act(obs), self.correction.act(obs), self.scale, self.index)

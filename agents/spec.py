@@ -72,6 +72,8 @@ class AgentSpec:
     controls
         The env's action channels (``("elevator", "throttle")``: the agent, and its residual base, also move the
         throttle; an LQR base is then the autothrottle design of :mod:`agents.lqr`).
+    residual_channels
+        The channels a residual agent corrects (None: all of ``controls``); the others are the base's alone.
     """
 
     residual: str | None = None
@@ -82,17 +84,20 @@ class AgentSpec:
     band_weight: float = 0.0
     band_ft: float = 150.0
     controls: tuple[str, ...] = ("elevator",)
+    residual_channels: tuple[str, ...] | None = None
 
     def as_dict(self) -> dict[str, Any]:
-        return {**asdict(self), "controls": list(self.controls)}
+        channels = None if self.residual_channels is None else list(self.residual_channels)
+        return {**asdict(self), "controls": list(self.controls), "residual_channels": channels}
 
     @classmethod
     def from_dict(cls, values: dict[str, Any] | None) -> AgentSpec:
         """From :meth:`as_dict` (unknown keys ignored, missing ones default)."""
         names = {f.name for f in fields(cls)}
         kept = {k: v for k, v in (values or {}).items() if k in names}
-        if "controls" in kept:
-            kept["controls"] = tuple(kept["controls"])
+        for key in ("controls", "residual_channels"):
+            if kept.get(key) is not None:
+                kept[key] = tuple(kept[key])
         return cls(**kept)
 
     def env_kwargs(self) -> dict[str, Any]:
@@ -111,7 +116,7 @@ class AgentSpec:
         if self.peak_weight or self.band_weight:
             env = ShapedReward(env, self.peak_weight, self.band_weight, self.band_ft)
         if self.residual is not None:
-            env = ResidualAction(env, self.residual, self.residual_scale)
+            env = ResidualAction(env, self.residual, self.residual_scale, self.residual_channels)
         return env
 
     def policy(self, network: Policy, env: Any) -> Policy:
@@ -119,9 +124,10 @@ class AgentSpec:
         ``env``."""
         if self.residual is None:
             return network
-        from agents.residual import ResidualPolicy, base_policy
+        from agents.residual import ResidualPolicy, base_policy, channel_index
 
-        return ResidualPolicy(base_policy(self.residual, env), network, self.residual_scale, network.name)
+        return ResidualPolicy(base_policy(self.residual, env), network, self.residual_scale, network.name,
+                              channel_index(env, self.residual_channels))
 
 
 def spec_of_model(path: str | Path) -> AgentSpec:

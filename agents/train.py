@@ -302,10 +302,12 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
               help="Reward shaping: half-width of the altitude band, ft (below 150: the term starts before the limit).")
 @click.option("--controls", default="elevator", show_default=True,
               help="The env's action channels, comma separated (e.g. elevator,throttle: an autothrottle too).")
+@click.option("--residual-channels", default=None,
+              help="With --residual: the channels the network corrects, comma separated (default: all of --controls).")
 def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, checkpoint_every: int,
          eval_every: int, winds: str | None, vec: str, reward_weight: tuple[str, ...], frame_stack: int,
          residual: str | None, residual_scale: float, preview_s: float, preview_points: int, peak_weight: float,
-         band_weight: float, band_ft: float, controls: str) -> None:
+         band_weight: float, band_ft: float, controls: str, residual_channels: str | None) -> None:
     """Train a stable-baselines3 agent on the plunge env (see the module docstring for what is written)."""
     weights = {}
     for item in reward_weight:
@@ -322,8 +324,14 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
     if not channels or any(c not in CHANNELS for c in channels) or len(set(channels)) != len(channels):
         raise click.BadParameter(f"distinct names among {', '.join(CHANNELS)}, got {controls!r}",
                                  param_hint="--controls")
+    corrected = None
+    if residual_channels is not None:
+        corrected = tuple(c.strip() for c in residual_channels.split(",") if c.strip())
+        if residual is None or not corrected or any(c not in channels for c in corrected):
+            raise click.BadParameter(f"needs --residual and names among --controls ({', '.join(channels)}), got "
+                                     f"{residual_channels!r}", param_hint="--residual-channels")
     agent = AgentSpec(residual, residual_scale, preview_s, preview_points, peak_weight, band_weight, band_ft,
-                      channels)
+                      channels, corrected)
     t0 = time.perf_counter()
     model = train(algo, steps, seed, Path(out), n_envs, resume, checkpoint_every, eval_every, winds, vec,
                   weights or None, frame_stack, agent)

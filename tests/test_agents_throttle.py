@@ -126,3 +126,27 @@ def test_throttle_search_starts_from_the_lqr_weights_and_descends() -> None:
     assert set(best) == set(THROTTLE_NAMES) and len(bowl.history) > n_grid
     for name in THROTTLE_NAMES:
         assert np.log10(best[name]) == pytest.approx(1.3, abs=0.05), best
+
+
+def test_a_residual_on_the_elevator_alone_leaves_the_autothrottle_to_the_base(downdraft: Path) -> None:
+    from agents.residual import ResidualAction, ResidualPolicy, combine
+    from agents.train import main
+
+    np.testing.assert_allclose(combine(np.array([0.1, -0.2]), np.array([1.0]), 0.3, [0]), [0.4, -0.2], rtol=1e-6)
+    env = make_eval_env(downdraft, controls=THROTTLE_CONTROLS)
+    base = LQRPolicy.from_env(env)
+    wrapped = ResidualAction(env, base, scale=0.3, channels=("elevator",))
+    assert wrapped.action_space.shape == (1,)
+    obs, _ = wrapped.reset(seed=0)
+    for _ in range(30):
+        expected = base.act(obs)
+        obs, *_, info = wrapped.step(np.array([1.0], dtype=np.float32))
+        np.testing.assert_allclose(info["applied_action"], np.clip(expected + np.array([0.3, 0.0]), -1, 1), rtol=1e-6)
+    spec = AgentSpec(residual="lqr", controls=THROTTLE_CONTROLS, residual_channels=("elevator",))
+    assert AgentSpec.from_dict(spec.as_dict()) == spec
+    policy = spec.policy(base, env)  # the network's slot filled by a two-output policy: only entry 0 is used
+    assert isinstance(policy, ResidualPolicy) and policy.index == [0]
+    with pytest.raises(ValueError, match="not among"):
+        ResidualAction(make_eval_env(downdraft), base, channels=("throttle",))
+    result = CliRunner().invoke(main, ["--steps", "10", "--out", "unused", "--residual-channels", "elevator"])
+    assert result.exit_code == 2 and "--residual-channels" in result.output
