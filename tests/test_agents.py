@@ -183,11 +183,11 @@ def test_kill_and_resume_continues_the_step_counter(tmp_path: Path) -> None:
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     proc = subprocess.Popen([*cmd, "--steps", "100000"], cwd=REPO, env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 300  # hang guards, not speed checks: a slow, loaded machine needs minutes
     try:
         while latest_checkpoint(out) is None:
             assert proc.poll() is None, proc.stderr.read().decode()[-2000:]
-            assert time.monotonic() < deadline, "no checkpoint within 60 s"
+            assert time.monotonic() < deadline, "no checkpoint within 300 s"
             time.sleep(0.2)
     finally:
         proc.send_signal(signal.SIGKILL)
@@ -195,7 +195,7 @@ def test_kill_and_resume_continues_the_step_counter(tmp_path: Path) -> None:
     assert not (out / "final.zip").exists()
     _, at = latest_checkpoint(out)
     done = subprocess.run([*cmd, "--steps", str(at + 1024), "--resume"], cwd=REPO, env=env, capture_output=True,
-                          text=True, timeout=120)
+                          text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     assert json.loads((out / "final.json").read_text())["steps"] == at + 1024
     log = pd.read_csv(out / "logs" / f"from_{at}" / "progress.csv")

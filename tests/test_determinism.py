@@ -23,7 +23,7 @@ def test_estimate_is_bit_identical_across_processes(tmp_path: Path) -> None:
         proc = subprocess.Popen(argv, env=env, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         runs.append((out, proc))
     for out, proc in runs:
-        stdout, stderr = proc.communicate(timeout=120)
+        stdout, stderr = proc.communicate(timeout=600)  # a hang guard, not a speed check
         assert proc.returncode == 0, stderr.decode()
         assert f"wrote {out}".encode() in stdout
     (first, _), (second, _) = runs

@@ -1,6 +1,6 @@
 """The plunge env is bit-identical across fresh processes: the same seed and actions give the same trajectory in
-two interpreters (different string hashing, numba's compiled kernels loaded or built in each), for the single env
-and the batched one."""
+three interpreters (different string hashing; numba's compiled kernels built in the first if the cache is cold,
+loaded in the others), for the single env and the batched one."""
 
 from __future__ import annotations
 
@@ -44,19 +44,30 @@ np.savez(out, single=np.concatenate([np.ravel(r) for r in rows]), states=np.arra
 """
 
 
+def _start(tmp_path: Path, k: int) -> tuple[Path, subprocess.Popen]:
+    out = tmp_path / f"run{k}.npz"
+    env = {**os.environ, "PYTHONHASHSEED": str(k)}
+    argv = [sys.executable, "-c", ROLLOUT, str(DATA / "model.json"), str(DATA / "wind.csv"), str(out)]
+    return out, subprocess.Popen(argv, env=env, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+
+
+def _finish(proc: subprocess.Popen) -> None:
+    # a hang guard, not a speed check: a cold numba compile takes minutes on a slow, loaded 2-core machine
+    _, stderr = proc.communicate(timeout=1200)
+    assert proc.returncode == 0, stderr.decode()
+
+
 def test_env_is_bit_identical_across_processes(tmp_path: Path) -> None:
-    runs = []
-    for k in (1, 2):  # both at once: fresh interpreters, different string hashing
-        out = tmp_path / f"run{k}.npz"
-        env = {**os.environ, "PYTHONHASHSEED": str(k)}
-        argv = [sys.executable, "-c", ROLLOUT, str(DATA / "model.json"), str(DATA / "wind.csv"), str(out)]
-        runs.append((out, subprocess.Popen(argv, env=env, cwd=tmp_path, stdout=subprocess.PIPE,
-                                           stderr=subprocess.PIPE)))
+    """Run 0 first, alone (it compiles the kernels if the cache is cold), then runs 1 and 2 at once (fresh
+    interpreters, different string hashing, kernels loaded from the cache): all three bit-identical."""
+    out0, proc0 = _start(tmp_path, 0)
+    _finish(proc0)
+    runs = [_start(tmp_path, k) for k in (1, 2)]
     for _, proc in runs:
-        _, stderr = proc.communicate(timeout=300)
-        assert proc.returncode == 0, stderr.decode()
-    first, second = (np.load(out) for out, _ in runs)
+        _finish(proc)
+    first, *others = (np.load(out) for out in (out0, *(o for o, _ in runs)))
     assert first["states"].shape[0] > 200  # the rollout went through at least one reset
-    for key in ("single", "states", "batch"):
-        assert first[key].tobytes() == second[key].tobytes(), key
+    for other in others:
+        for key in ("single", "states", "batch"):
+            assert first[key].tobytes() == other[key].tobytes(), key
     assert np.unique(first["states"][:, 11]).size > 100  # a trajectory, not a constant

@@ -13,7 +13,7 @@ REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = REPO / "examples"
 
 
-def run(script: str, *args: str, timeout: float = 120) -> str:
+def run(script: str, *args: str, timeout: float = 600) -> str:  # a hang guard, not a speed check
     done = subprocess.run([sys.executable, str(EXAMPLES / script), *args], cwd=REPO, capture_output=True,
                           text=True, timeout=timeout)
     assert done.returncode == 0, done.stderr[-3000:]
