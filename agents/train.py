@@ -318,12 +318,12 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
             sep = ""
         if not sep:
             raise click.BadParameter(f"{item!r} is not NAME=VALUE", param_hint="--reward-weight")
-    channels = tuple(c.strip() for c in controls.split(",") if c.strip())
-    from turbenv.envs.channels import CHANNELS
+    from turbenv.envs.channels import check_controls
 
-    if not channels or any(c not in CHANNELS for c in channels) or len(set(channels)) != len(channels):
-        raise click.BadParameter(f"distinct names among {', '.join(CHANNELS)}, got {controls!r}",
-                                 param_hint="--controls")
+    try:
+        channels = check_controls(c.strip() for c in controls.split(",") if c.strip())
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--controls") from None
     corrected = None
     if residual_channels is not None:
         corrected = tuple(c.strip() for c in residual_channels.split(",") if c.strip())

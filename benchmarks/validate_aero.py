@@ -79,8 +79,12 @@ def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
         row[f"{coef}_fdr"], row[f"{coef}_jsbsim"] = s["r2_test"], s["r2_test_reference"]
     row["Cm_fdr_vs_jsbsim"] = aero.scores["Cm"]["r2_test_target_reference"]
     train, _ = identification_frame(rec)
-    qs = fit(rec, quasi_steady=True, holdout=False)
-    mine = {k: float(v[0]) for k, v in qs.stability_derivatives(trim_inputs(rec)).items()}
+    spread = None if single_pass else derivative_jackknife(rec)  # its whole-record fit is the estimator's own
+    if spread is None:
+        qs = fit(rec, quasi_steady=True, holdout=False)
+        mine = {k: float(v[0]) for k, v in qs.stability_derivatives(trim_inputs(rec)).items()}
+    else:
+        mine = {k: d.value for k, d in spread.items()}
     theirs = json.loads((folder / "meta.json").read_text())["derivatives_per_rad"]
     ols = jsbsim_least_squares(truth, rec.aircraft.chord_m)
     moving = float(train["elev"].std()) >= MIN_ELEVATOR_STD_RAD
@@ -90,8 +94,7 @@ def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
         row[f"ols_{ours}_err_pct"] = 100.0 * (ols[jsb] / theirs[jsb] - 1.0) if compared else float("nan")
     errors = [float(row[f"{o}_err_pct"]) for o, _ in DERIVATIVES]  # type: ignore[arg-type]
     row["within_20pct"] = all(abs(e) <= 20.0 for e in errors if np.isfinite(e))
-    if not single_pass:  # the jackknife of the estimator's own (two-pass) identification
-        spread = derivative_jackknife(rec)
+    if spread is not None:  # the jackknife of the estimator's own (two-pass) identification
         kept = []
         for (ours, _), e in zip(DERIVATIVES, errors, strict=True):
             row[f"{ours}_jk_pct"] = 100.0 * spread[ours].relative_se if np.isfinite(e) else float("nan")

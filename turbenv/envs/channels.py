@@ -50,13 +50,19 @@ class Channel:
         return (x[self.state_index] - self.centre) / self.half_range
 
 
+def check_controls(controls: Sequence[str]) -> tuple[str, ...]:
+    """``controls`` as a tuple; ValueError unless they are distinct names of :data:`CHANNELS` (at least one)."""
+    controls = tuple(controls)
+    unknown = [c for c in controls if c not in CHANNELS]
+    if unknown or not controls or len(set(controls)) != len(controls):
+        raise ValueError(f"controls must be distinct names among {', '.join(CHANNELS)}, got {list(controls)}")
+    return controls
+
+
 def make_channels(controls: Sequence[str], trim_elevator: float, trim_throttle: float, elevator_range_deg: float,
                   aileron_range_deg: float, throttle_range: float) -> list[Channel]:
     """The channels named in ``controls`` (in that order), scaled around the trim."""
-    controls = list(controls)
-    unknown = [c for c in controls if c not in CHANNELS]
-    if unknown or not controls or len(set(controls)) != len(controls):
-        raise ValueError(f"controls must be distinct names among {', '.join(CHANNELS)}, got {controls}")
+    controls = check_controls(controls)
     for name, value in (("elevator_range_deg", elevator_range_deg), ("aileron_range_deg", aileron_range_deg),
                         ("throttle_range", throttle_range)):
         if not (np.isfinite(value) and value > 0):
