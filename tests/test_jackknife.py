@@ -26,6 +26,13 @@ def test_standard_error_and_verdict_of_known_blocks() -> None:
     assert DerivativeSpread(0.0, (0.1, -0.1)).relative_se == math.inf
 
 
+def test_an_unreliable_regressor_is_not_identified_however_small_the_spread() -> None:
+    """A common attenuation is no spread: a regressor whose reliability bound is below 1 - tolerance fails."""
+    assert DerivativeSpread(-5.0, (-5.0, -5.0, -5.0), reliability=0.85).identified()
+    assert not DerivativeSpread(-5.0, (-5.0, -5.0, -5.0), reliability=0.5).identified()
+    assert DerivativeSpread(-5.0, (-5.0, -5.0, -5.0), reliability=0.5).identified(tolerance=0.6)
+
+
 def test_block_edges_cover_the_record_in_equal_blocks() -> None:
     t = np.arange(0.0, 300.0 + 1e-9, 0.125)
     edges = block_edges(t, 5)
@@ -67,3 +74,21 @@ def test_a_frozen_elevator_is_reported_as_not_identifying_cm_de(tmp_path: Path) 
     lines = {line.split(":")[0].strip(): line for line in result.output.splitlines() if "jackknife se" in line}
     assert "NOT identified" in lines["Cm_elev"], result.output
     assert "NOT identified" not in lines["CL_alpha"], result.output  # the lift slope needs no elevator
+
+
+def test_alpha_derivatives_fitted_without_the_instrument_are_not_identified(tmp_path: Path) -> None:
+    """The shipped record with 0.2 g of noise added to n_z: its C_Z model carries too little of α to be inverted
+    (training R² < 0.8), α is fitted by least squares on the vane, and the α derivatives are flagged by their
+    reliability bound (the C_Z R²), while C_mδe, which has no such bound, keeps its spread test."""
+    from turbenv.estimate.identify import MIN_FUSION_R2
+
+    frame = pd.read_csv(DEFAULT_FLIGHT / "fdr.csv")
+    rows = np.isfinite(frame["nz_g"].to_numpy())
+    frame.loc[rows, "nz_g"] += np.round(0.2 * np.random.default_rng(1).standard_normal(rows.sum()), 3)
+    frame.to_csv(tmp_path / "fdr.csv", index=False)
+    rec = reconstruct(read_fdr(tmp_path / "fdr.csv"), load_aircraft(DEFAULT_FLIGHT / "aircraft.json"))
+    spread = derivative_jackknife(rec)
+    for name in ("CL_alpha", "Cm_alpha"):
+        assert spread[name].reliability < MIN_FUSION_R2 and not spread[name].identified(), (name, spread[name])
+    assert spread["Cm_elev"].reliability == 1.0
+

@@ -207,6 +207,7 @@ def fit_aerodynamics(
         "training": how,
         "trim": {k: float(fr[k].iloc[: max(8, len(fr) // 20)].median())
                  for k in ("V_a", "alt", "mach", "alpha", "theta", "elev", "mass", "qbar")},
+        "alpha_instrumented": alpha_instrument is not None,
     }
     ref = {c: treat_alike(rec, reference, t) for c, (_, t) in frames.items()} if reference else None
     inst = None

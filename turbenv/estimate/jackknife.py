@@ -12,6 +12,14 @@ measures how much it rests on one stretch of the record. A derivative is *identi
 excitation (an elevator that does not move, one gust) leaves the value to the regularisation, not the data, and
 the blocks then disagree. Time blocks, not shuffled rows: neighbouring samples of a 1 Hz-filtered record are not
 independent, and a shuffled jackknife would understate the spread.
+
+A spread cannot show a bias that every block shares. The one the identification knows of is the attenuation of
+the α derivatives by the vane's noise where α is fitted by least squares, without the instrument (a record
+whose C_Z model carries too little of α to be inverted for it, :data:`~turbenv.estimate.identify.MIN_FUSION_R2`):
+the least-squares slope is scaled by the reliability ratio λ = var(α) / var(vane) of its regressor, and the C_Z
+model's R² is at most λ when α explains C_Z. Below ``1 - tolerance`` it no longer bounds the attenuation within
+the tolerance, and the α derivatives are then not called identified, whatever their spread
+(:attr:`DerivativeSpread.reliability`).
 """
 
 from __future__ import annotations
@@ -28,6 +36,8 @@ from turbenv.estimate.reconstruct import Reconstruction
 
 DERIVATIVES: tuple[str, ...] = ("CL_alpha", "Cm_alpha", "Cm_elev")
 """The derivatives the validation compares with JSBSim's (names of ``FuzzyAerodynamics.stability_derivatives``)."""
+ALPHA_DERIVATIVES: tuple[str, ...] = ("CL_alpha", "Cm_alpha")
+"""Derivatives with respect to α: attenuated by the vane's noise where α is fitted by least squares."""
 TOLERANCE = 0.2
 N_BLOCKS = 5
 
@@ -42,10 +52,15 @@ class DerivativeSpread:
         Fitted on the whole record (per rad).
     blocks
         Fitted with block k left out, k = 0..n-1.
+    reliability
+        A lower bound of the reliability ratio of the derivative's regressor (module docstring): the C_Z model's
+        training R² for an α derivative fitted by least squares on the vane's α, 1 otherwise (an instrumented α,
+        or another input).
     """
 
     value: float
     blocks: tuple[float, ...]
+    reliability: float = 1.0
 
     @property
     def se(self) -> float:
@@ -60,8 +75,8 @@ class DerivativeSpread:
         return self.se / abs(self.value) if self.value else math.inf
 
     def identified(self, tolerance: float = TOLERANCE) -> bool:
-        """Whether ``2 se <= tolerance |value|``."""
-        return 2.0 * self.se <= tolerance * abs(self.value)
+        """Whether ``2 se <= tolerance |value|`` and ``reliability >= 1 - tolerance``."""
+        return 2.0 * self.se <= tolerance * abs(self.value) and self.reliability >= 1.0 - tolerance
 
 
 def block_edges(t: np.ndarray, n_blocks: int) -> np.ndarray:
@@ -78,9 +93,12 @@ def derivative_jackknife(rec: Reconstruction, n_blocks: int = N_BLOCKS, n_alpha_
     """The quasi-steady ``names`` at the opening trim, whole record and each of ``n_blocks`` time blocks left out."""
     fit = two_pass_fitter(rec, n_alpha_mf, quasi_steady=True)
     at = trim_inputs(rec)
-    whole = fit(holdout=False).stability_derivatives(at)
+    models = fit(holdout=False)
+    whole = models.stability_derivatives(at)
     edges = block_edges(rec.t, n_blocks)
     left_out = [fit(holdout=False, exclude_s=(float(a), float(b))).stability_derivatives(at)
                 for a, b in itertools.pairwise(edges)]
-    return {name: DerivativeSpread(float(whole[name][0]), tuple(float(d[name][0]) for d in left_out))
+    alpha_reliability = 1.0 if models.metadata.get("alpha_instrumented") else float(models.scores["CZ"]["r2_train"])
+    return {name: DerivativeSpread(float(whole[name][0]), tuple(float(d[name][0]) for d in left_out),
+                                   alpha_reliability if name in ALPHA_DERIVATIVES else 1.0)
             for name in names}
