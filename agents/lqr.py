@@ -200,12 +200,12 @@ def trim_thrust(env: Any) -> float:
     return float(_native(env).trim.state[K.THRUST])
 
 
-def tuned_weights(env: Any) -> LQRWeights:
-    """The tuned weights of ``agents/gains.json`` for ``env``: ``lqr_throttle`` with a throttle channel,
-    else ``lqr``."""
+def tuned_weights(env: Any, preview: bool = False) -> LQRWeights:
+    """The tuned weights of ``agents/gains.json`` for ``env``: with a throttle channel ``lqr_throttle``, or for
+    the preview design (``preview``) ``lqr_preview_throttle``, its own search; else ``lqr``."""
     from agents.gains import load_gains
 
-    key = "lqr_throttle" if has_throttle(env) else "lqr"
+    key = ("lqr_preview_throttle" if preview else "lqr_throttle") if has_throttle(env) else "lqr"
     gains = load_gains()
     if key not in gains:
         raise ValueError(f"agents/gains.json has no {key!r} entry: run python -m agents.tune --which {key}")

@@ -118,8 +118,9 @@ class PreviewLQRPolicy:
 
     @classmethod
     def from_env(cls, env: Any, weights: LQRWeights | None = None) -> PreviewLQRPolicy:
-        """Designed for ``env`` over its whole preview with ``weights`` (default: the tuned LQR's)."""
-        weights = weights or tuned_weights(env)
+        """Designed for ``env`` over its whole preview with ``weights`` (default: the tuned LQR's; with a throttle
+        channel, the preview design's own, ``lqr_preview_throttle``)."""
+        weights = weights or tuned_weights(env, preview=True)
         omap = ObservationMap.from_env(env)
         horizon = max((preview_time(k) for k in omap.index if k.startswith("wind_ahead_")), default=0.0)
         kx, kw = preview_design(env, math.floor(horizon / omap.dt + 1e-9) * omap.dt, weights)

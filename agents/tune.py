@@ -2,6 +2,10 @@
 
 Cases: every training wind file (``data/winds/train``) as recorded and with its sign flipped (an updraft
 becomes a downdraft), 120 s from the record's start (960 decision steps), no added turbulence: 16 episodes.
+The preview autothrottle LQR (``lqr_preview_throttle``, searched in session 5) has 48: each file and its flip
+also from half-way and from the end of the record's last 120 s (start ``f · (duration - 120 s)``, f = 0, ½, 1),
+so that episodes also begin inside a gust, as the RL training's random starts and a held-out record may (the
+earlier searches keep their 16 cases, with which they were run).
 
 Objective (lower is better), the mean over the cases of::
 
@@ -18,6 +22,9 @@ Search:
 - LQR (:class:`agents.lqr.LQRWeights`): a grid over log10 (ρ_nz, ρ_h, ρ_u), then Nelder–Mead in the logs.
 - LQR with autothrottle (``lqr_throttle``: the env with ``controls=("elevator", "throttle")``): from the tuned
   LQR's (ρ_nz, ρ_u), a grid over log10 (ρ_h, ρ_V), then Nelder–Mead over the logs of all four weights.
+- The preview LQR with autothrottle (``lqr_preview_throttle``: that env with the 2 s, 8-point preview, the design
+  of :mod:`agents.preview_lqr`): the same search from the ``lqr_throttle`` weights' (ρ_nz, ρ_u), on the 48 cases,
+  its grid about that search's optimum and above it in ρ_h (4 × 3).
 
 The result goes to ``agents/gains.json`` with the search's record (objective, cases, evaluations, costs).
 Episodes run in a process pool (``--workers``).
@@ -42,8 +49,10 @@ from agents.envs import TRAIN_WINDS, make_eval_env, wind_files
 from agents.lqr import LQRPolicy, LQRWeights
 from agents.metrics import episode_metrics, run_episode
 from agents.pid import PIDDamper, PIDGains
+from agents.preview_lqr import PREVIEW_KWARGS, PreviewLQRPolicy
 
 TUNE_STEPS = 960
+TUNE_DT = 0.125
 ALTITUDE_BAND_FT = 150.0
 ALTITUDE_PRICE = 0.25
 RATE_PRICE = 0.005
@@ -57,22 +66,35 @@ LQR_GRID = {"rho_nz": (0.0, 1.0, 2.0, 3.0, 4.0), "rho_h": (-3.0, -2.0, -1.0, 0.0
 THROTTLE_NAMES = ("rho_nz", "rho_h", "rho_u", "rho_v")
 THROTTLE_LOG_BOUNDS = (*LQR_LOG_BOUNDS, (-1.0, 4.0))
 THROTTLE_GRID = {"rho_h": (-4.0, -2.0, 0.0, 2.0), "rho_v": (0.0, 1.0, 2.0, 3.0)}
-KINDS = ("pid", "lqr", "lqr_throttle")
+#: the preview design's grid: about the lqr_throttle optimum (log10 ρ_h 0.3, ρ_V at its bound -1) and above it
+PREVIEW_THROTTLE_GRID = {"rho_h": (0.0, 1.0, 2.0, 3.0), "rho_v": (-1.0, 0.5, 2.0)}
+KINDS = ("pid", "lqr", "lqr_throttle", "lqr_preview_throttle")
 #: the env arguments of each controller's cases
-KIND_ENV: dict[str, dict[str, Any]] = {"lqr_throttle": {"controls": ("elevator", "throttle")}}
+KIND_ENV: dict[str, dict[str, Any]] = {"lqr_throttle": {"controls": ("elevator", "throttle")},
+                                       "lqr_preview_throttle": {**PREVIEW_KWARGS, "controls": ("elevator", "throttle")}}
+#: where in the record the cases of each controller start, as fractions of (duration - 120 s)
+KIND_STARTS: dict[str, tuple[float, ...]] = {"lqr_preview_throttle": (0.0, 0.5, 1.0)}
 
 
 @dataclass(frozen=True)
 class Case:
-    """One tuning episode: a wind file, flipped or not."""
+    """One tuning episode: a wind file, flipped or not, from ``start_s`` into the record."""
 
     wind: str
     flip: bool
+    start_s: float = 0.0
 
 
-def tuning_cases(winds: str | Path | Sequence[str | Path] = TRAIN_WINDS) -> list[Case]:
-    """Every wind file as recorded and flipped."""
-    return [Case(str(f), flip) for f in wind_files(winds) for flip in (False, True)]
+def tuning_cases(winds: str | Path | Sequence[str | Path] = TRAIN_WINDS,
+                 starts: Sequence[float] = (0.0,)) -> list[Case]:
+    """Every wind file as recorded and flipped, from each start ``f · (duration - 120 s)`` of ``starts`` (f in
+    [0, 1]; a record no longer than 120 s starts at 0 only)."""
+    cases = []
+    for f in wind_files(winds):
+        spare = max(0.0, float(np.loadtxt(f, delimiter=",", skiprows=1, usecols=0)[-1]) - TUNE_STEPS * TUNE_DT)
+        times = sorted({round(frac * spare, 3) for frac in starts})
+        cases += [Case(str(f), flip, t) for t in times for flip in (False, True)]
+    return cases
 
 
 def make_policy(kind: str, params: dict[str, float], env: Any) -> Any:
@@ -81,6 +103,8 @@ def make_policy(kind: str, params: dict[str, float], env: Any) -> Any:
         return PIDDamper.from_env(env, PIDGains(**params))
     if kind in ("lqr", "lqr_throttle"):
         return LQRPolicy.from_env(env, LQRWeights(**params))
+    if kind == "lqr_preview_throttle":
+        return PreviewLQRPolicy.from_env(env, LQRWeights(**params))
     raise ValueError(f"unknown controller {kind!r} ({', '.join(KINDS)})")
 
 
@@ -100,8 +124,8 @@ def run_case(task: tuple[str, dict[str, float], Case]) -> dict[str, float]:
     """The metrics of one case."""
     kind, params, case = task
     env = case_env(kind, case.wind)
-    ep = run_episode(env, make_policy(kind, params, env), seed=0, options={"flip_sign": case.flip},
-                     max_steps=TUNE_STEPS)
+    ep = run_episode(env, make_policy(kind, params, env), seed=0,
+                     options={"flip_sign": case.flip, "start_time": case.start_s}, max_steps=TUNE_STEPS)
     return episode_metrics(ep.trajectory, ep.terminated)
 
 
@@ -179,19 +203,26 @@ def search_lqr(objective: Objective, maxfev: int) -> dict[str, float]:
     return log_weight_search(objective, LQR_NAMES, LQR_LOG_BOUNDS, grid, maxfev)
 
 
-def search_lqr_throttle(objective: Objective, maxfev: int, start: dict[str, float]) -> dict[str, float]:
-    """From the tuned LQR's weights ``start``: grid over log10 (ρ_h, ρ_V), then bounded Nelder–Mead over the logs
-    of (ρ_nz, ρ_h, ρ_u, ρ_V) (module docstring)."""
+def search_lqr_throttle(objective: Objective, maxfev: int, start: dict[str, float],
+                        grid_logs: dict[str, Sequence[float]] = THROTTLE_GRID) -> dict[str, float]:
+    """From the (ρ_nz, ρ_u) of ``start``: a grid over log10 (ρ_h, ρ_V) (``grid_logs``), then bounded Nelder–Mead
+    over the logs of (ρ_nz, ρ_h, ρ_u, ρ_V) (module docstring)."""
     nz, u = math.log10(start["rho_nz"]), math.log10(start["rho_u"])
-    grid = ([nz, h, u, v] for h, v in itertools.product(THROTTLE_GRID["rho_h"], THROTTLE_GRID["rho_v"]))
+    grid = ([nz, h, u, v] for h, v in itertools.product(grid_logs["rho_h"], grid_logs["rho_v"]))
     return log_weight_search(objective, THROTTLE_NAMES, THROTTLE_LOG_BOUNDS, grid, maxfev)
+
+
+def case_name(case: Case) -> str:
+    """``<file>[ flipped][ from <t> s]``."""
+    return (f"{Path(case.wind).name}{' flipped' if case.flip else ''}"
+            f"{f' from {case.start_s:g} s' if case.start_s else ''}")
 
 
 def search_record(objective: Objective, seconds: float, baseline: float) -> dict[str, Any]:
     """What goes into the gains file's ``search`` entry."""
     return {"objective": "mean over cases of peak|dnz| + 0.25 max(0, peak|dh|/150ft - 1) + 0.005 rms elevator rate "
                          "[deg/s] + 2 terminated",
-            "cases": [f"{Path(c.wind).name}{' flipped' if c.flip else ''}" for c in objective.cases],
+            "cases": [case_name(c) for c in objective.cases],
             "steps_per_case": TUNE_STEPS, "evaluations": len(objective.history),
             "cost_stick_fixed": baseline, "cost_best": objective.best()[1], "wall_s": round(seconds, 1)}
 
@@ -202,33 +233,40 @@ def stick_cost(cases: Sequence[Case], mapper: Callable[..., Any]) -> float:
 
 
 @click.command()
-@click.option("--which", default="pid,lqr,lqr_throttle", show_default=True,
-              help="Controllers to tune, comma separated (lqr_throttle starts from the stored lqr weights).")
+@click.option("--which", default="pid,lqr,lqr_throttle,lqr_preview_throttle", show_default=True,
+              help="Controllers to tune, comma separated (lqr_throttle starts from the stored lqr weights, "
+                   "lqr_preview_throttle from the lqr_throttle ones).")
 @click.option("--winds", default=str(TRAIN_WINDS), show_default=True, help="Training wind files (folder).")
 @click.option("--maxfev", default=60, show_default=True, help="Nelder-Mead evaluations after the grid.")
 @click.option("--workers", default=2, show_default=True, help="Processes running episodes.")
 @click.option("--out", default=None, help="Gains file (default agents/gains.json).")
 def main(which: str, winds: str, maxfev: int, workers: int, out: str | None) -> None:
-    """Tune the PID damper, the LQR and the LQR with autothrottle on the training winds and store the gains."""
+    """Tune the PID damper, the LQR, the LQR with autothrottle and the preview LQR with autothrottle on the
+    training winds and store the gains."""
     from agents.gains import GAINS_FILE, load_gains, save_gains
     from agents.lqr import design
 
     path = Path(out) if out else GAINS_FILE
-    cases = tuning_cases(winds)
+    kinds = [k.strip() for k in which.split(",") if k.strip()]
+    for kind in kinds:
+        if kind not in KINDS:
+            raise click.BadParameter(f"unknown controller {kind!r} ({', '.join(KINDS)})", param_hint="--which")
     with get_context("fork").Pool(workers) as pool:
-        baseline = stick_cost(cases, pool.map)
-        click.echo(f"{len(cases)} cases; stick-fixed cost {baseline:.4f}")
-        for kind in [k.strip() for k in which.split(",") if k.strip()]:
-            if kind not in KINDS:
-                raise click.BadParameter(f"unknown controller {kind!r} ({', '.join(KINDS)})", param_hint="--which")
+        for kind in kinds:
+            cases = tuning_cases(winds, KIND_STARTS.get(kind, (0.0,)))
+            baseline = stick_cost(cases, pool.map)
+            click.echo(f"{kind}: {len(cases)} cases; stick-fixed cost {baseline:.4f}")
             t0 = time.perf_counter()
             objective = Objective(kind, cases, pool.map)
             if kind == "pid":
                 best = search_pid(objective, maxfev)
             elif kind == "lqr":
                 best = search_lqr(objective, maxfev)
-            else:
+            elif kind == "lqr_throttle":
                 best = search_lqr_throttle(objective, maxfev, load_gains(path)["lqr"]["weights"])
+            else:
+                best = search_lqr_throttle(objective, maxfev, load_gains(path)["lqr_throttle"]["weights"],
+                                           PREVIEW_THROTTLE_GRID)
             record = search_record(objective, time.perf_counter() - t0, baseline)
             if kind == "pid":
                 save_gains("pid", {"gains": best, "search": record}, path)

@@ -150,3 +150,35 @@ def test_a_residual_on_the_elevator_alone_leaves_the_autothrottle_to_the_base(do
         ResidualAction(make_eval_env(downdraft), base, channels=("throttle",))
     result = CliRunner().invoke(main, ["--steps", "10", "--out", "unused", "--residual-channels", "elevator"])
     assert result.exit_code == 2 and "--residual-channels" in result.output
+
+
+def test_preview_throttle_design_has_its_own_weights_and_cases(downdraft: Path) -> None:
+    """``lqr-preview-throttle`` flies the weights of its own search (``lqr_preview_throttle``), whose cases also
+    start inside the record; the elevator-only preview LQR keeps the LQR's."""
+    from agents.lqr import tuned_weights
+    from agents.preview_lqr import PREVIEW_KWARGS, PreviewLQRPolicy, preview_design
+    from agents.tune import KIND_STARTS, TUNE_DT, TUNE_STEPS, case_name, tuning_cases
+
+    gains = load_gains()
+    env = make_eval_env(downdraft, controls=THROTTLE_CONTROLS, **PREVIEW_KWARGS)
+    own = LQRWeights(**gains["lqr_preview_throttle"]["weights"])
+    assert tuned_weights(env, preview=True) == own
+    assert tuned_weights(env) == LQRWeights(**gains["lqr_throttle"]["weights"])
+    policy = PreviewLQRPolicy.from_env(env)
+    kx, kw = preview_design(env, 2.0, own)
+    np.testing.assert_allclose(policy.kx, kx, rtol=1e-9)
+    np.testing.assert_allclose(policy.kw, kw, rtol=1e-9)
+    np.testing.assert_allclose(gains["lqr_preview_throttle"]["K"], kx, rtol=1e-6)  # its K_x is the stored K
+    elevator = make_eval_env(downdraft, **PREVIEW_KWARGS)
+    assert tuned_weights(elevator, preview=True) == LQRWeights(**gains["lqr"]["weights"])
+
+    winds = REPO / "data" / "winds" / "train"
+    cases = tuning_cases(winds, KIND_STARTS["lqr_preview_throttle"])
+    files = sorted(winds.glob("*.csv"))
+    assert len(cases) == 6 * len(files) and len(tuning_cases(winds)) == 2 * len(files)
+    for f in files:
+        duration = pd.read_csv(f)["time_s"].iloc[-1]
+        starts = sorted({c.start_s for c in cases if Path(c.wind).name == f.name})
+        spare = duration - TUNE_STEPS * TUNE_DT
+        np.testing.assert_allclose(starts, [0.0, spare / 2, spare], atol=1e-3)
+    assert gains["lqr_preview_throttle"]["search"]["cases"] == [case_name(c) for c in cases]
