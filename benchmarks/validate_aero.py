@@ -20,9 +20,10 @@ C_mδe is not compared (NaN) where the elevator does not move (stick-fixed fligh
 standard deviation below 0.1°, the recorder's noise and 13-bit steps).
 
 * ``*_jk_pct``: each derivative's time-blocked jackknife standard error in % of its value
-  (:mod:`turbenv.estimate.jackknife`); ``identified``: every compared derivative has 2 se within 20 %, i.e. the
-  record itself says its derivatives are determined to the accuracy asked; ``within_20pct_identified`` is
-  ``within_20pct`` over the identified derivatives only.
+  (:mod:`turbenv.estimate.jackknife`); ``identified``: every compared derivative has 2 se within 20 % (and, for
+  the α derivatives of a record fitted without the instrument, a C_Z model R² of at least 0.8: the jackknife's
+  reliability bound), i.e. the record itself says its derivatives are determined to the accuracy asked;
+  ``within_20pct_identified`` is ``within_20pct`` over the identified derivatives only.
 
 ``--models A320,B747,MD11,787-8`` flies instead the five flights per aircraft of ``validate_models.py`` (each at
 its own cruise condition; the derivatives are JSBSim's for that aircraft and trim).
