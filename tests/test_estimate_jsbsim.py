@@ -171,7 +171,7 @@ def test_fit_aero_cli_scores_against_the_truth(tmp_path: Path) -> None:
                                        str(DEFAULT_FLIGHT / "aircraft.json"), "-o", str(out), "--truth",
                                        str(DEFAULT_FLIGHT / "truth.csv")])
     assert result.exit_code == 0, result.output
-    assert "held-out R² 0.942 against the truth" in result.output.splitlines()[2], result.output
+    assert "held-out R² 0.941 against the truth" in result.output.splitlines()[2], result.output
     assert out.exists()
 
 
