@@ -82,7 +82,8 @@ def moment_coefficients(
     ``*_raw`` coefficients (which differentiate by ``np.gradient``: ``rate=np.gradient`` gives those). A
     central difference on the 8 Hz clock scales a rate's rate by 0.90 at the 1 Hz identification cutoff (0.97 at
     0.5 Hz) while the regressors keep their gain: the target is attenuated where turbulence excites α, and the
-    fitted C_mα with it (by 1 to 3 % of JSBSim's on its validation flights, noise-free or not).
+    fitted C_mα with it (by 1.1 to 3.0 points of JSBSim's on its noise-free validation flights, 0.3 to 4 on the
+    recorded ones).
     """
     fr, t, ac = rec.frame, rec.t, rec.aircraft
     p, q, r = (fr[f"{k}_raw"].to_numpy() for k in "pqr")
