@@ -34,7 +34,7 @@ from scipy.interpolate import make_interp_spline
 
 from turbenv.aero.aerodynamics import ALL_INPUTS, COEFFICIENTS, FuzzyAerodynamics
 from turbenv.estimate.alpha import FusedAlpha, best_fusion
-from turbenv.estimate.kinematics import reduced_frequency
+from turbenv.estimate.kinematics import body_moments, reduced_frequency
 from turbenv.estimate.reconstruct import Reconstruction
 from turbenv.estimate.timebase import smooth_channel
 from turbenv.estimate.validation import low_pass
@@ -88,9 +88,7 @@ def moment_coefficients(
     fr, t, ac = rec.frame, rec.t, rec.aircraft
     p, q, r = (fr[f"{k}_raw"].to_numpy() for k in "pqr")
     p_dot, q_dot, r_dot = (rate(x, t) for x in (p, q, r))
-    roll = ac.ixx * p_dot - ac.ixz * r_dot + (ac.izz - ac.iyy) * q * r - ac.ixz * p * q
-    pitch = ac.iyy * q_dot + (ac.ixx - ac.izz) * p * r + ac.ixz * (p * p - r * r)
-    yaw = ac.izz * r_dot - ac.ixz * p_dot + (ac.iyy - ac.ixx) * p * q + ac.ixz * q * r
+    roll, pitch, yaw = body_moments(ac, p, q, r, p_dot, q_dot, r_dot)
     qs = fr["qbar"].to_numpy() * ac.wing_area_m2
     return {"Cl": roll / (qs * ac.span_m), "Cm": pitch / (qs * ac.chord_m), "Cn": yaw / (qs * ac.span_m)}
 

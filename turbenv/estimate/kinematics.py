@@ -1,8 +1,11 @@
-"""Small kinematic helpers of the reconstruction: body rates from Euler-angle rates, reduced frequencies."""
+"""Small kinematic helpers of the reconstruction: body rates from Euler-angle rates, the moments of the body
+rates, reduced frequencies."""
 
 from __future__ import annotations
 
 import numpy as np
+
+from turbenv.aircraft.model import Aircraft
 
 
 def euler_to_body_rates(
@@ -15,6 +18,17 @@ def euler_to_body_rates(
     q = theta_dot * cp + psi_dot * sp * ct
     r = -theta_dot * sp + psi_dot * cp * ct
     return p, q, r
+
+
+def body_moments(
+    aircraft: Aircraft, p: np.ndarray, q: np.ndarray, r: np.ndarray, p_dot: np.ndarray, q_dot: np.ndarray,
+    r_dot: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """L, M, N (N m) that the body rates and their rates call for: the inertial terms of Eqs. (4)-(6)."""
+    ixx, iyy, izz, ixz = aircraft.ixx, aircraft.iyy, aircraft.izz, aircraft.ixz
+    return (ixx * p_dot - ixz * r_dot + (izz - iyy) * q * r - ixz * p * q,
+            iyy * q_dot + (ixx - izz) * p * r + ixz * (p * p - r * r),
+            izz * r_dot - ixz * p_dot + (iyy - ixx) * p * q + ixz * q * r)
 
 
 def reduced_frequency(

@@ -23,7 +23,7 @@ from turbenv.estimate.bias import (
     vertical_channel,
     weighted_mean_with_sigma,
 )
-from turbenv.estimate.kinematics import euler_to_body_rates, reduced_frequency
+from turbenv.estimate.kinematics import body_moments, euler_to_body_rates, reduced_frequency
 from turbenv.estimate.timebase import Smoothed, smooth_channel
 from turbenv.fdr.record import FdrRecord
 
@@ -250,15 +250,12 @@ def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionCon
     # --- coefficients (method.md step 3) and moments from angular accelerations (terms of Eqs. 4-6)
     S, b, c = aircraft.wing_area_m2, aircraft.span_m, aircraft.chord_m
     qs = qbar * S
-    ixx, iyy, izz, ixz = aircraft.ixx, aircraft.iyy, aircraft.izz, aircraft.ixz
 
     def moments(p: np.ndarray, q: np.ndarray, r: np.ndarray,
                 rates: tuple[np.ndarray, ...] | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """L, M, N from the body rates and their rates (by differences unless given): the terms of Eqs. (4)-(6)."""
         pd_, qd_, rd_ = rates if rates is not None else (np.gradient(p, t), np.gradient(q, t), np.gradient(r, t))
-        return (ixx * pd_ - ixz * rd_ + (izz - iyy) * q * r - ixz * p * q,
-                iyy * qd_ + (ixx - izz) * p * r + ixz * (p * p - r * r),
-                izz * rd_ - ixz * pd_ + (iyy - ixx) * p * q + ixz * q * r)
+        return body_moments(aircraft, p, q, r, pd_, qd_, rd_)
 
     # the reconstructed moments (and the integration) use the smoothed kinematic rates; the identification needs
     # unattenuated ones (*_raw): from the interpolating attitude splines (the fuzzy fit filters them alike)
