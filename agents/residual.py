@@ -8,6 +8,8 @@ learns a correction on top; ``scale`` bounds what the correction can do (and its
 - :class:`ResidualAction`, a Gymnasium wrapper for training: the agent's action is the correction;
 - :class:`ResidualPolicy`, the same sum as a :class:`~agents.policy.Policy` for evaluation (a trained
   correction, e.g. an :class:`~agents.policy.SB3Policy`, on a freshly built baseline);
+- :class:`BaseDifference`, a training wrapper: the reward minus the reward the baseline alone earns in the
+  same episode (a shadow copy of the env, flown with no correction);
 - :data:`BASES`, the baselines by name.
 
 ``channels`` (names of the env's action channels) restricts the correction to those channels: the agent's action
@@ -143,3 +145,46 @@ class ResidualPolicy:
 
     def act(self, obs: np.ndarray) -> np.ndarray:
         return combine(self.base.act(obs), self.correction.act(obs), self.scale, self.index)
+
+
+class BaseDifference(gym.Wrapper):
+    """The reward minus the one the residual base alone earns in the same episode: a control variate.
+
+    ``shadow`` is a second env of the same construction as ``env`` (a :class:`ResidualAction` stack), reset with
+    the same seed and options and stepped with no correction, so it flies the base through the same wind. Its
+    rewards do not depend on the agent's actions, so subtracting them leaves the policy gradient unbiased, while
+    the wind's share of the return (most of its variance between episodes: the disturbance, not the correction)
+    cancels. After the shadow's episode ends its reward counts as 0. The episodes' seeds come from the wrapper's
+    own generator, seeded by the first ``reset(seed=...)``; ``info["base_reward"]`` is the shadow's reward.
+    """
+
+    def __init__(self, env: gym.Env, shadow: gym.Env) -> None:
+        super().__init__(env)
+        if shadow.action_space.shape != env.action_space.shape:
+            raise ValueError(f"the shadow env's action shape {shadow.action_space.shape} is not the env's "
+                             f"{env.action_space.shape}")
+        self.shadow = shadow
+        self._zero = np.zeros(shadow.action_space.shape, dtype=np.float32)
+        self._rng = np.random.default_rng()
+        self._shadow_done = True
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if seed is not None:
+            self._rng = np.random.default_rng([int(seed), 0xBA5E])
+        episode = int(self._rng.integers(2**31 - 1))
+        self.shadow.reset(seed=episode, options=options)
+        self._shadow_done = False
+        return self.env.reset(seed=episode, options=options)
+
+    def step(self, action: np.ndarray):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        base = 0.0
+        if not self._shadow_done:
+            _, base, done, cut, _ = self.shadow.step(self._zero)
+            base = float(base)
+            self._shadow_done = bool(done or cut)
+        return obs, float(reward) - base, terminated, truncated, {**info, "base_reward": base}
+
+    def close(self) -> None:
+        self.shadow.close()
+        super().close()

@@ -17,6 +17,7 @@ quantities): from each step's reward it subtracts
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -74,6 +75,9 @@ class AgentSpec:
         throttle; an LQR base is then the autothrottle design of :mod:`agents.lqr`).
     residual_channels
         The channels a residual agent corrects (None: all of ``controls``); the others are the base's alone.
+    base_difference
+        Train on the reward minus the base's own in the same episode (:class:`agents.residual.BaseDifference`;
+        needs ``residual``).
     """
 
     residual: str | None = None
@@ -85,6 +89,7 @@ class AgentSpec:
     band_ft: float = 150.0
     controls: tuple[str, ...] = ("elevator",)
     residual_channels: tuple[str, ...] | None = None
+    base_difference: bool = False
 
     def as_dict(self) -> dict[str, Any]:
         channels = None if self.residual_channels is None else list(self.residual_channels)
@@ -118,6 +123,18 @@ class AgentSpec:
         if self.residual is not None:
             env = ResidualAction(env, self.residual, self.residual_scale, self.residual_channels)
         return env
+
+    def build(self, make: Callable[[], gym.Env]) -> gym.Env:
+        """:meth:`wrap` of ``make()``, under :class:`~agents.residual.BaseDifference` with a second ``make()`` as
+        its shadow when ``base_difference``."""
+        env = self.wrap(make())
+        if not self.base_difference:
+            return env
+        if self.residual is None:
+            raise ValueError("base_difference needs a residual base")
+        from agents.residual import BaseDifference
+
+        return BaseDifference(env, self.wrap(make()))
 
     def policy(self, network: Policy, env: Any) -> Policy:
         """The policy to evaluate in ``env``: ``network`` itself, or its correction on the baseline built for

@@ -100,7 +100,7 @@ def agent_env(maker: str, agent: dict[str, Any], **kwargs: Any) -> Any:
     from agents import envs
 
     spec = AgentSpec.from_dict(agent)
-    return spec.wrap(getattr(envs, maker)(**spec.env_kwargs(), **kwargs))
+    return spec.build(lambda: getattr(envs, maker)(**spec.env_kwargs(), **kwargs))
 
 
 def make_envs(n_envs: int, seed: int, winds: str, monitor_dir: Path | None, vec: str = "auto",
@@ -304,10 +304,13 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
               help="The env's action channels, comma separated (e.g. elevator,throttle: an autothrottle too).")
 @click.option("--residual-channels", default=None,
               help="With --residual: the channels the network corrects, comma separated (default: all of --controls).")
+@click.option("--base-difference", is_flag=True,
+              help="With --residual: train on the reward minus the base's own in the same episode (a shadow env).")
 def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, checkpoint_every: int,
          eval_every: int, winds: str | None, vec: str, reward_weight: tuple[str, ...], frame_stack: int,
          residual: str | None, residual_scale: float, preview_s: float, preview_points: int, peak_weight: float,
-         band_weight: float, band_ft: float, controls: str, residual_channels: str | None) -> None:
+         band_weight: float, band_ft: float, controls: str, residual_channels: str | None,
+         base_difference: bool) -> None:
     """Train a stable-baselines3 agent on the plunge env (see the module docstring for what is written)."""
     weights = {}
     for item in reward_weight:
@@ -330,8 +333,10 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
         if residual is None or not corrected or any(c not in channels for c in corrected):
             raise click.BadParameter(f"needs --residual and names among --controls ({', '.join(channels)}), got "
                                      f"{residual_channels!r}", param_hint="--residual-channels")
+    if base_difference and residual is None:
+        raise click.BadParameter("needs --residual", param_hint="--base-difference")
     agent = AgentSpec(residual, residual_scale, preview_s, preview_points, peak_weight, band_weight, band_ft,
-                      channels, corrected)
+                      channels, corrected, base_difference)
     t0 = time.perf_counter()
     model = train(algo, steps, seed, Path(out), n_envs, resume, checkpoint_every, eval_every, winds, vec,
                   weights or None, frame_stack, agent)

@@ -129,3 +129,35 @@ def test_residual_preview_model_loads_back_and_acts_identically(tmp_path: Path, 
         obs, *_ = env.step(got)
     # a model without a recorded spec is a plain policy of the default env
     assert spec_of_model(tmp_path / "a" / "b" / "model.zip") == AgentSpec()
+
+
+def test_base_difference_subtracts_the_base_alone_in_the_same_episode() -> None:
+    """With no correction the difference reward is exactly 0 (the shadow flies the same episode: same random
+    start, scale, turbulence and gusts); with one, it is the env's reward minus the base's alone in that episode."""
+    from agents.spec import AgentSpec
+    from agents.train import agent_env
+
+    spec = AgentSpec(residual="lqr", residual_scale=0.3, peak_weight=10.0, base_difference=True)
+    env = agent_env("make_train_env", spec.as_dict())
+    plain = agent_env("make_train_env", AgentSpec(residual="lqr", residual_scale=0.3, peak_weight=10.0).as_dict())
+    env.reset(seed=3)
+    for _ in range(80):
+        _, reward, terminated, _, info = env.step(np.zeros(1, dtype=np.float32))
+        assert reward == 0.0 and not terminated and info["base_reward"] < 0
+    env.reset()  # the next episode: another draw, still the same for both
+    episode_wind = env.unwrapped.wind
+    rewards, bases = [], []
+    for _ in range(80):
+        *_, reward, _, _, info = env.step(np.ones(1, dtype=np.float32))
+        rewards.append(reward)
+        bases.append(info["base_reward"])
+    np.testing.assert_array_equal(env.shadow.unwrapped.wind.at(np.arange(0.0, 10.0, 0.5)),
+                                  episode_wind.at(np.arange(0.0, 10.0, 0.5)))
+    assert np.sum(rewards) < 0  # a full nose-down correction costs against the base
+    # the base alone in the same episode, flown separately, earns the shadow's rewards
+    seed = int(np.random.default_rng([3, 0xBA5E]).integers(2**31 - 1, size=2)[1])
+    plain.reset(seed=seed)
+    alone = [plain.step(np.zeros(1, dtype=np.float32))[1] for _ in range(80)]
+    np.testing.assert_allclose(bases, alone, rtol=0, atol=0)
+    with pytest.raises(ValueError, match="residual"):
+        AgentSpec(base_difference=True).build(lambda: plain)
