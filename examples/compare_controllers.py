@@ -3,11 +3,11 @@
     python examples/compare_controllers.py [--wind FILE] [--model runs/ppo/best.zip] [--duration S]
                                            [--out out/examples/compare]
 
-Stick-fixed, the PID damper, the LQR (tuned gains of ``agents/gains.json``) and the LQR with the optimal
-feedforward of a 2 s wind preview (``lqr-preview``, the only one that sees the wind ahead), plus each
-``--model`` (e.g. ``agents/models/ppo_res_preview/best.zip``): the evaluation of ``python -m agents.evaluate``
-on one wind. Writes ``results.csv``, ``summary.csv``,
-``results.md`` and ``figures/native_<wind>.png``.
+Stick-fixed, the PID damper, the LQR (tuned gains of ``agents/gains.json``), the LQR with the optimal
+feedforward of a 2 s wind preview (``lqr-preview``) and that design with the throttle as a second input
+(``lqr-preview-throttle``, the best classical baseline; these two see the wind ahead), plus each ``--model``
+(e.g. ``agents/models/ppo_r4_s01/best.zip``): the evaluation of ``python -m agents.evaluate`` on one wind.
+Writes ``results.csv``, ``summary.csv``, ``results.md`` and ``figures/native_<wind>.png``.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ def main(wind: str, models: tuple[str, ...], duration: float | None, out: str) -
     from agents.evaluate import evaluate, summarise, write_outputs
 
     with tempfile.TemporaryDirectory() as tmp:
-        policies = ["stick", "pid", "lqr", "lqr-preview", *models]
+        policies = ["stick", "pid", "lqr", "lqr-preview", "lqr-preview-throttle", *models]
         table, episodes = evaluate(policies, _common.cropped(wind, duration, Path(tmp)))
     summary = summarise(table)
     write_outputs(table, summary, episodes, Path(out))

@@ -46,6 +46,6 @@ def test_train_ppo(tmp_path: Path) -> None:
 def test_compare_controllers(tmp_path: Path) -> None:
     out = run("compare_controllers.py", "--duration", "20", "--out", str(tmp_path))
     table = pd.read_csv(tmp_path / "results.csv")
-    assert list(table.policy) == ["stick", "pid", "lqr", "lqr-preview"]
+    assert list(table.policy) == ["stick", "pid", "lqr", "lqr-preview", "lqr-preview-throttle"]
     assert (tmp_path / "figures" / "native_cat_severe_s201.png").is_file()
     assert "peak_reduction_vs_stick" in out
