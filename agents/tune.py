@@ -251,10 +251,13 @@ def main(which: str, winds: str, maxfev: int, workers: int, out: str | None) -> 
     for kind in kinds:
         if kind not in KINDS:
             raise click.BadParameter(f"unknown controller {kind!r} ({', '.join(KINDS)})", param_hint="--which")
+    stick: dict[tuple[Case, ...], float] = {}  # the stick-fixed cost of each case set, flown once
     with get_context("fork").Pool(workers) as pool:
         for kind in kinds:
             cases = tuning_cases(winds, KIND_STARTS.get(kind, (0.0,)))
-            baseline = stick_cost(cases, pool.map)
+            if tuple(cases) not in stick:
+                stick[tuple(cases)] = stick_cost(cases, pool.map)
+            baseline = stick[tuple(cases)]
             click.echo(f"{kind}: {len(cases)} cases; stick-fixed cost {baseline:.4f}")
             t0 = time.perf_counter()
             objective = Objective(kind, cases, pool.map)
