@@ -13,7 +13,6 @@ from turbenv.estimate.identify import (
     fit_aerodynamics,
     identification_frame,
     instrument_frame,
-    moment_coefficients,
     treat_alike,
     treatment,
 )
@@ -39,7 +38,7 @@ def test_treatment_filters_alike_and_drops_the_edges(rec) -> None:
     assert t[0] >= rec.t[0] + 2.0 and t[-1] <= rec.t[-1] - 2.0
     train, _ = identification_frame(rec)
     # a column treated alike is exactly the training column built from the same base-clock data
-    alike = treat_alike(rec, {"Cm": moment_coefficients(rec)["Cm"], "mach": rec.frame["mach"].to_numpy()})
+    alike = treat_alike(rec, {"Cm": rec.frame["Cm_raw"].to_numpy(), "mach": rec.frame["mach"].to_numpy()})
     np.testing.assert_array_equal(alike["Cm"].to_numpy(), train["Cm"].to_numpy())
     np.testing.assert_array_equal(alike["mach"].to_numpy(), train["mach"].to_numpy())
     np.testing.assert_array_equal(alike.index, train.index)

@@ -6,12 +6,12 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
-import pandas as pd
 import pytest
 from kinematic_flight import write_flight
 
 from turbenv.aircraft import load_aircraft
-from turbenv.estimate.identify import identification_frame, moment_coefficients, spline_rate, treatment
+from turbenv.estimate.identify import identification_frame, treatment
+from turbenv.estimate.kinematics import moment_coefficients, spline_rate
 from turbenv.estimate.reconstruct import reconstruct
 from turbenv.estimate.validation import low_pass
 from turbenv.fdr import read_fdr
@@ -20,12 +20,14 @@ AIRCRAFT = Path(__file__).resolve().parents[1] / "data" / "aircraft" / "generic_
 RATE_HZ = 8.0
 
 
-def _pitching_record(q: np.ndarray, t: np.ndarray) -> SimpleNamespace:
-    """What :func:`moment_coefficients` reads of a reconstruction: a pure pitching motion ``q`` (rad/s)."""
+#: what :func:`moment_coefficients` reads of an aircraft
+AIRFRAME = SimpleNamespace(ixx=1.0e6, iyy=2.0e6, izz=3.0e6, ixz=0.0, wing_area_m2=100.0, span_m=30.0, chord_m=4.0)
+
+
+def _cm(q: np.ndarray, t: np.ndarray, rate=spline_rate) -> np.ndarray:
+    """C_m of a pure pitching motion ``q`` (rad/s) at q̄ = 10 kPa."""
     zero = np.zeros_like(t)
-    frame = pd.DataFrame({"p_raw": zero, "q_raw": q, "r_raw": zero, "qbar": np.full_like(t, 1.0e4)})
-    aircraft = SimpleNamespace(ixx=1.0e6, iyy=2.0e6, izz=3.0e6, ixz=0.0, wing_area_m2=100.0, span_m=30.0, chord_m=4.0)
-    return SimpleNamespace(frame=frame, t=t, aircraft=aircraft)
+    return moment_coefficients(zero, q, zero, t, np.full_like(t, 1.0e4), AIRFRAME, rate)[1]  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("f_hz", [0.25, 0.5, 1.0])
@@ -50,18 +52,16 @@ def test_a_pitching_moment_slope_is_not_attenuated_by_the_differentiation() -> N
     phase = rng.uniform(0.0, 2 * np.pi, 80)
     alpha = 0.002 * np.cos(np.outer(t, w) + phase).sum(axis=1)
     a = -1.2
-    rec = _pitching_record(np.zeros_like(t), t)
-    ac = rec.aircraft
-    gain = a * 1.0e4 * ac.wing_area_m2 * ac.chord_m / ac.iyy  # q̇ = gain·α
-    rec.frame["q_raw"] = gain * 0.002 * (np.sin(np.outer(t, w) + phase) / w).sum(axis=1)
+    gain = a * 1.0e4 * AIRFRAME.wing_area_m2 * AIRFRAME.chord_m / AIRFRAME.iyy  # q̇ = gain·α
+    q = gain * 0.002 * (np.sin(np.outer(t, w) + phase) / w).sum(axis=1)
     keep = slice(80, -80)
 
     def slope(cm: np.ndarray) -> float:
         x, y = low_pass(alpha, RATE_HZ, 1.0)[keep], low_pass(cm, RATE_HZ, 1.0)[keep]
         return float(x @ y / (x @ x))
 
-    assert slope(moment_coefficients(rec)["Cm"]) == pytest.approx(a, rel=0.01)
-    assert slope(moment_coefficients(rec, np.gradient)["Cm"]) > 0.975 * a  # attenuated: |slope| 3 % short
+    assert slope(_cm(q, t)) == pytest.approx(a, rel=0.01)
+    assert slope(_cm(q, t, np.gradient)) > 0.975 * a  # attenuated: |slope| 3 % short
 
 
 @pytest.fixture(scope="module")
@@ -70,16 +70,24 @@ def rec(tmp_path_factory: pytest.TempPathFactory):
     return reconstruct(read_fdr(path), load_aircraft(AIRCRAFT))
 
 
-def test_central_differences_give_the_reconstructions_raw_coefficients(rec) -> None:
-    """The moment equations are the reconstruction's: with its differentiation they give its ``*_raw`` columns."""
-    same = moment_coefficients(rec, np.gradient)
-    for k in ("Cl", "Cm", "Cn"):
-        np.testing.assert_allclose(same[k], rec.frame[f"{k}_raw"].to_numpy(), rtol=1e-12, atol=1e-15)
+def _frame_moments(rec, rate=spline_rate) -> tuple[np.ndarray, ...]:
+    fr = rec.frame
+    return moment_coefficients(*(fr[f"{k}_raw"].to_numpy() for k in "pqr"), rec.t, fr["qbar"].to_numpy(),
+                               rec.aircraft, rate)
+
+
+def test_the_reconstructions_raw_coefficients_take_spline_rates(rec) -> None:
+    """The ``*_raw`` moment coefficients are the spline-rate ones of the unattenuated rates, not central
+    differences (which differ from them by more than round-off)."""
+    spline, central = _frame_moments(rec), _frame_moments(rec, np.gradient)
+    for k, s in zip(("Cl", "Cm", "Cn"), spline, strict=True):
+        np.testing.assert_array_equal(rec.frame[f"{k}_raw"].to_numpy(), s)
+    assert np.abs(spline[1] - central[1]).max() > 1e-3 * np.abs(spline[1]).max()
 
 
 def test_the_identification_frame_carries_the_spline_rate_moments(rec) -> None:
     train, _ = identification_frame(rec)
     how = treatment(rec)
-    cm = moment_coefficients(rec)["Cm"]
+    cm = _frame_moments(rec)[1]
     expect = low_pass(cm, RATE_HZ, how.cutoff_hz)[how.rows]
     np.testing.assert_allclose(train["Cm"].to_numpy(), expect, rtol=1e-10, atol=1e-12)

@@ -10,9 +10,10 @@ noise of the regressors (vane quantisation above all, whose errors-in-variables 
 * slower vane (1 Hz): the vane's own sample instants, raw vane against simultaneous values of the rest -- a
   1 Hz vane interpolated to 8 Hz would alias the turbulence, its instants do not.
 
-On the filtered base clock the moment coefficients are those of :func:`moment_coefficients`: the rates' rates
-by the derivative of an interpolating spline, not by central differences, which would scale the target down
-(by 10 % at the 1 Hz cutoff) against regressors that keep their gain.
+On the filtered base clock the moment coefficients are the reconstruction's ``*_raw`` ones
+(:func:`~turbenv.estimate.kinematics.moment_coefficients`): the rates' rates by the derivative of an
+interpolating spline, not by central differences, which would scale the target down (by 10 % at the 1 Hz
+cutoff) against regressors that keep their gain.
 
 The estimator identifies in two passes (:func:`fit_two_pass`, :func:`refit_with_fusion`). The first is the
 above, by least squares. The second takes α̇ and k₁ from the fused α (:mod:`turbenv.estimate.alpha`) and fits
@@ -30,11 +31,10 @@ from functools import partial
 
 import numpy as np
 import pandas as pd
-from scipy.interpolate import make_interp_spline
 
 from turbenv.aero.aerodynamics import ALL_INPUTS, COEFFICIENTS, FuzzyAerodynamics
 from turbenv.estimate.alpha import FusedAlpha, best_fusion
-from turbenv.estimate.kinematics import body_moments, reduced_frequency
+from turbenv.estimate.kinematics import reduced_frequency
 from turbenv.estimate.reconstruct import Reconstruction
 from turbenv.estimate.timebase import smooth_channel
 from turbenv.estimate.validation import low_pass
@@ -61,36 +61,6 @@ def frame_with_alpha(rec: Reconstruction, alpha: np.ndarray) -> pd.DataFrame:
     fr["k1"] = reduced_frequency(alpha, fr["alpha_dot"].to_numpy(), fr["V_a"].to_numpy(), rec.aircraft.chord_m,
                                  float(t[1] - t[0]))
     return fr
-
-
-def spline_rate(x: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """dx/dt on the clock ``t`` by the derivative of the interpolating cubic spline through ``x``.
-
-    On a uniform clock of step Δ its gain at frequency f is 3 sin(ω Δ) / (ω Δ (2 + cos ω Δ)), ω = 2π f: 0.998 at
-    1 Hz on the 8 Hz clock, where central differences (``np.gradient``, gain sin(ω Δ)/(ω Δ)) give 0.90.
-    """
-    return make_interp_spline(t, x, k=3)(t, 1)
-
-
-def moment_coefficients(
-    rec: Reconstruction, rate: Callable[[np.ndarray, np.ndarray], np.ndarray] = spline_rate
-) -> dict[str, np.ndarray]:
-    """C_l, C_m, C_n the identification is fitted to: the moments of Eqs. (4)-(6) from the unattenuated rates.
-
-    The rates are the frame's ``p_raw``, ``q_raw``, ``r_raw`` and their rates come from ``rate`` (default
-    :func:`spline_rate`). The moments are total ones, the engines' moment included, as the reconstruction's
-    ``*_raw`` coefficients (which differentiate by ``np.gradient``: ``rate=np.gradient`` gives those). A
-    central difference on the 8 Hz clock scales a rate's rate by 0.90 at the 1 Hz identification cutoff (0.97 at
-    0.5 Hz) while the regressors keep their gain: the target is attenuated where turbulence excites α, and the
-    fitted C_mα with it (by 1.1 to 3.0 points of JSBSim's on its noise-free validation flights, 0.3 to 4 on the
-    recorded ones).
-    """
-    fr, t, ac = rec.frame, rec.t, rec.aircraft
-    p, q, r = (fr[f"{k}_raw"].to_numpy() for k in "pqr")
-    p_dot, q_dot, r_dot = (rate(x, t) for x in (p, q, r))
-    roll, pitch, yaw = body_moments(ac, p, q, r, p_dot, q_dot, r_dot)
-    qs = fr["qbar"].to_numpy() * ac.wing_area_m2
-    return {"Cl": roll / (qs * ac.span_m), "Cm": pitch / (qs * ac.chord_m), "Cn": yaw / (qs * ac.span_m)}
 
 
 @dataclass(frozen=True)
@@ -149,10 +119,8 @@ def identification_frame(
         train["alpha"] = alpha
     else:
         train["alpha"] = smooth_channel(vane, lam=0.0)(t) - rec.biases.values.get("aoa_bias", 0.0)
-    for k in ("p", "q", "r"):  # unattenuated rates and moment coefficients
+    for k in ("p", "q", "r", "Cl", "Cm", "Cn"):  # unattenuated rates and moment coefficients
         train[k] = train[f"{k}_raw"]
-    for k, v in moment_coefficients(rec).items():
-        train[k] = v
     whole = Treatment(np.arange(t.size), how.cutoff_hz)
     for col in dict.fromkeys(ALL_INPUTS + tuple(COEFFICIENTS)):
         train[col] = whole.apply(rec, train[col].to_numpy())

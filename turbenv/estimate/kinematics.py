@@ -1,9 +1,12 @@
 """Small kinematic helpers of the reconstruction: body rates from Euler-angle rates, the moments of the body
-rates, reduced frequencies."""
+rates and their coefficients, a rate that keeps its gain, reduced frequencies."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
+from scipy.interpolate import make_interp_spline
 
 from turbenv.aircraft.model import Aircraft
 
@@ -29,6 +32,32 @@ def body_moments(
     return (ixx * p_dot - ixz * r_dot + (izz - iyy) * q * r - ixz * p * q,
             iyy * q_dot + (ixx - izz) * p * r + ixz * (p * p - r * r),
             izz * r_dot - ixz * p_dot + (iyy - ixx) * p * q + ixz * q * r)
+
+
+def spline_rate(x: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """dx/dt on the clock ``t`` by the derivative of the interpolating cubic spline through ``x``.
+
+    On a uniform clock of step Δ its gain at frequency f is 3 sin(ω Δ) / (ω Δ (2 + cos ω Δ)), ω = 2π f: 0.998 at
+    1 Hz on the 8 Hz clock, where central differences (``np.gradient``, gain sin(ω Δ)/(ω Δ)) give 0.90.
+    """
+    return make_interp_spline(t, x, k=3)(t, 1)
+
+
+def moment_coefficients(
+    p: np.ndarray, q: np.ndarray, r: np.ndarray, t: np.ndarray, qbar: np.ndarray, aircraft: Aircraft,
+    rate: Callable[[np.ndarray, np.ndarray], np.ndarray] = spline_rate,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """C_l, C_m, C_n of the total moments (:func:`body_moments`) that the body rates call for, their rates by
+    ``rate`` (default :func:`spline_rate`): the coefficients the identification is fitted to.
+
+    A central difference on the 8 Hz clock scales a rate's rate by 0.90 at the 1 Hz identification cutoff (0.97 at
+    0.5 Hz) while the regressors keep their gain: the target would be attenuated where turbulence excites α, and
+    the fitted C_mα with it (by 1.1 to 3.0 points of JSBSim's on its noise-free validation flights, 0.3 to 4 on
+    the recorded ones).
+    """
+    roll, pitch, yaw = body_moments(aircraft, p, q, r, rate(p, t), rate(q, t), rate(r, t))
+    qs = qbar * aircraft.wing_area_m2
+    return roll / (qs * aircraft.span_m), pitch / (qs * aircraft.chord_m), yaw / (qs * aircraft.span_m)
 
 
 def reduced_frequency(

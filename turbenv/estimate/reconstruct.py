@@ -23,7 +23,7 @@ from turbenv.estimate.bias import (
     vertical_channel,
     weighted_mean_with_sigma,
 )
-from turbenv.estimate.kinematics import body_moments, euler_to_body_rates, reduced_frequency
+from turbenv.estimate.kinematics import body_moments, euler_to_body_rates, moment_coefficients, reduced_frequency
 from turbenv.estimate.timebase import Smoothed, smooth_channel
 from turbenv.fdr.record import FdrRecord
 
@@ -263,7 +263,9 @@ def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionCon
     p_i, q_i, r_i = euler_to_body_rates(raw["pitch"](t), raw["roll"](t), raw["pitch"](t, 1), raw["roll"](t, 1),
                                         raw["heading"](t, 1))
     p_i, q_i, r_i = gyro.get("p", p_i), gyro.get("q", q_i), gyro.get("r", r_i)
-    L, M, N = moments(p_i, q_i, r_i)
+    # the identification's moment coefficients: the same rates, their rates from splines (central differences would
+    # attenuate the target against the regressors near the 1 Hz cutoff)
+    Cl_i, Cm_i, Cn_i = moment_coefficients(p_i, q_i, r_i, t, qbar, aircraft)
     # the reported coefficients Cl, Cm, Cn (method.md step 3): aerodynamic moments about the c.g., as JSBSim
     # reports them -- the engines' moment r_T x (T, 0, 0) removed where the aircraft file gives the thrust point
     # -- from the recorded gyros where there are any (GCV-smoothed 8 Hz rates differentiated once beat a 4 Hz
@@ -292,7 +294,7 @@ def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionCon
             "thrust": thrust,
             "CX": (mass * G0 * nx - thrust) / qs, "CY": mass * G0 * ny / qs, "CZ": -mass * G0 * nz / qs,
             "Cl": L_rep / (qs * b), "Cm": M_rep / (qs * c), "Cn": N_rep / (qs * b),
-            "Cl_raw": L / (qs * b), "Cm_raw": M / (qs * c), "Cn_raw": N / (qs * b),
+            "Cl_raw": Cl_i, "Cm_raw": Cm_i, "Cn_raw": Cn_i,
             "k1": reduced_frequency(alpha, alpha_dot, va, c, dt),
             "k2": reduced_frequency(phi, sm["roll"](t, 1), va, b, dt),
         }
