@@ -18,6 +18,7 @@ which the env needs: ``preview_s``, ``preview_points``), linearly interpolated o
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -25,6 +26,7 @@ import numpy as np
 from agents.lqr import (
     STATES,
     THRUST_STATE,
+    LQRDesign,
     LQRWeights,
     StateReader,
     _native,
@@ -65,6 +67,37 @@ def wind_input(env: Any) -> tuple[np.ndarray, float]:
     return E, float(d)
 
 
+@dataclass(frozen=True)
+class SampledWindModel:
+    """The design model with the wind as an input, sampled with the env's step (ZOH of u and w).
+
+    ``x_{k+1} = Ad x_k + Bd u_k + Ed w_k`` and ``Δn_z,k = c x_k + d w_k`` over ``lin.states`` (``lin``: the LQR
+    design it came from, with its Q and R).
+    """
+
+    Ad: np.ndarray
+    Bd: np.ndarray
+    Ed: np.ndarray
+    c: np.ndarray
+    d: float
+    dt: float
+    lin: LQRDesign
+
+
+def sampled_wind_model(env: Any, weights: LQRWeights | None = None,
+                       reward: RewardWeights | None = None) -> SampledWindModel:
+    """The sampled design model of ``env`` with the vertical wind as a second input (module docstring)."""
+    import control
+
+    lin = design(env, weights or LQRWeights(), reward, sampled=False)  # A, B, Q, R of the LQR's model
+    E, d = wind_input(env)
+    dt = ObservationMap.from_env(env).dt
+    n, m = lin.B.shape
+    sampled = control.c2d(control.ss(lin.A, np.column_stack([lin.B, E]), np.eye(n), 0.0), dt, method="zoh")
+    Bw = np.asarray(sampled.B)
+    return SampledWindModel(np.asarray(sampled.A), Bw[:, :m], Bw[:, m], nz_row(env), d, dt, lin)
+
+
 def preview_design(env: Any, horizon_s: float, weights: LQRWeights | None = None,
                    reward: RewardWeights | None = None) -> tuple[np.ndarray, np.ndarray]:
     """``(K_x, K_w)`` of the preview LQR for ``env`` over ``horizon_s`` (module docstring); ``K_w`` has
@@ -73,14 +106,10 @@ def preview_design(env: Any, horizon_s: float, weights: LQRWeights | None = None
 
     w = reward or RewardWeights()
     weights = weights or LQRWeights()
-    lin = design(env, weights, reward, sampled=False)  # A, B, Q, R of the LQR's model
-    E, d = wind_input(env)
-    c = nz_row(env)
-    dt = ObservationMap.from_env(env).dt
-    n, m = lin.B.shape
-    sampled = control.c2d(control.ss(lin.A, np.column_stack([lin.B, E]), np.eye(n), 0.0), dt, method="zoh")
-    Ad, Bd, Ed = np.asarray(sampled.A), np.asarray(sampled.B)[:, :m], np.asarray(sampled.B)[:, m]
-    N = round(horizon_s / dt)
+    model = sampled_wind_model(env, weights, reward)
+    Ad, Bd, Ed, c, d, lin = model.Ad, model.Bd, model.Ed, model.c, model.d, model.lin
+    n, m = Bd.shape
+    N = round(horizon_s / model.dt)
     A = np.zeros((n + N + 1, n + N + 1))
     A[:n, :n], A[:n, n] = Ad, Ed
     A[n:n + N, n + 1:] = np.eye(N)  # the register shifts; the last entry becomes 0
