@@ -228,3 +228,28 @@ def test_wind_csv_contract(shipped, tmp_path: Path) -> None:
         assert col in df.columns and df[col].notna().all(), col
     assert (df.wind_up_lo_mps <= df.wind_up_mps).all() and (df.wind_up_mps <= df.wind_up_hi_mps).all()
     assert json.loads(Path(str(out) + ".meta.json").read_text())["method"] == "3"
+
+
+REQUIRED = ["time_s", "alt_ft", "aoa_deg", "pitch_deg", "roll_deg", "heading_deg", "nz_g"]
+
+
+@pytest.mark.parametrize("variant", ["mach only", "cas only", "16 Hz base clock"])
+def test_the_contract_minimum_and_another_clock_estimate_alike(shipped, tmp_path: Path, variant: str) -> None:
+    """The shipped FDR with only the required channels and one airspeed (no n_x, n_y, surfaces, engines or wind
+    channels), or on a 16 Hz clock with empty rows between the 8 Hz ones: the same wind within 0.05 m/s."""
+    _record, aircraft, truth, est = shipped
+    full = wind_errors(est.t, est.wind_up, truth)["rms_mps"]
+    fdr = pd.read_csv(DEFAULT_FLIGHT / "fdr.csv")
+    if variant == "mach only":
+        fdr = fdr[[*REQUIRED, "mach"]]
+    elif variant == "cas only":
+        fdr = fdr[[*REQUIRED, "cas_kt"]]
+    else:
+        t = fdr.time_s.to_numpy()
+        fdr = pd.concat([fdr, pd.DataFrame({"time_s": 0.5 * (t[:-1] + t[1:])})]).sort_values("time_s")
+    fdr.to_csv(tmp_path / "fdr.csv", index=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reduced = estimate_wind(read_fdr(tmp_path / "fdr.csv"), aircraft, EstimateConfig(method="3"))
+    rms = wind_errors(reduced.t, reduced.wind_up, truth)["rms_mps"]
+    assert abs(rms - full) <= 0.05, (variant, rms, full)
