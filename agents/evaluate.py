@@ -17,8 +17,11 @@ The plant column appears when more than one plant is evaluated. A policy is ``st
 tuned gains of ``agents/gains.json``), ``lqr-preview`` (the same LQR with the optimal feedforward of a 2 s,
 8-point wind preview, :mod:`agents.preview_lqr`, in an env with that preview), ``lqr-throttle`` and
 ``lqr-preview-throttle`` (the same two designed with the throttle as a second input, an autothrottle, weights
-``lqr_throttle`` of ``agents/gains.json``, in an env with ``controls=("elevator", "throttle")``) or the path of a
-stable-baselines3 ``.zip`` (with its VecNormalize statistics beside it, :meth:`agents.policy.SB3Policy.load`,
+``lqr_throttle`` of ``agents/gains.json``, in an env with ``controls=("elevator", "throttle")``),
+``lqr-preview-mpc`` (the last with a receding-horizon peak correction of its elevator, :mod:`agents.preview_mpc`;
+not better than it, kept for the comparison of ``agents/README.md``, and not counted as a best classical
+baseline: :data:`ANALYSIS`) or the path of a stable-baselines3
+``.zip`` (with its VecNormalize statistics beside it, :meth:`agents.policy.SB3Policy.load`,
 and its :class:`~agents.spec.AgentSpec`). Deterministic policies give identical tables.
 """
 
@@ -37,6 +40,8 @@ from agents.metrics import Episode, episode_metrics, run_episode
 from agents.policy import Policy
 
 CLASSICAL = ("pid", "lqr", "lqr-preview", "lqr-throttle", "lqr-preview-throttle")
+ANALYSIS = ("lqr-preview-mpc",)
+"""Model-based controllers flown for the headroom study, not counted as the summary's best classical baseline."""
 ALTITUDE_BAND_FT = 150.0
 SUMMARY_COLUMNS = ("peak_dnz_g", "rms_dnz_g", "altitude_loss_ft", "peak_alt_dev_ft", "peak_pitch_dev_deg",
                    "peak_bank_deg", "rms_elevator_rate_dps", "comfort_awk_mps2")
@@ -77,13 +82,17 @@ def policy_factory(spec: str) -> tuple[str, PolicyBuilder]:
         return spec, PolicyBuilder(LQRPolicy.from_env, {"controls": THROTTLE_CONTROLS})
     if spec == "lqr-preview-throttle":
         return spec, PolicyBuilder(PreviewLQRPolicy.from_env, {**PREVIEW_KWARGS, "controls": THROTTLE_CONTROLS})
+    if spec == "lqr-preview-mpc":
+        from agents.preview_mpc import PreviewMPCPolicy
+
+        return spec, PolicyBuilder(PreviewMPCPolicy.from_env, {**PREVIEW_KWARGS, "controls": THROTTLE_CONTROLS})
     path = Path(spec)
     if path.suffix == ".zip" or path.is_file():
         label = f"{path.parent.name}/{path.stem}" if path.parent.name else path.stem
         sb3 = SB3Policy.load(path, name=label)
         agent = spec_of_model(path)
         return label, PolicyBuilder(lambda env: agent.policy(sb3, env), agent.env_kwargs())
-    raise click.BadParameter(f"{spec!r} is neither stick, {', '.join(CLASSICAL)} nor a model .zip",
+    raise click.BadParameter(f"{spec!r} is neither stick, {', '.join(CLASSICAL + ANALYSIS)} nor a model .zip",
                              param_hint="--policies")
 
 
@@ -206,7 +215,8 @@ def write_outputs(table: pd.DataFrame, summary: pd.DataFrame, episodes: dict[tup
 
 @click.command()
 @click.option("--policies", default="stick,pid,lqr", show_default=True,
-              help=f"Comma-separated: stick, {', '.join(CLASSICAL)}, or PATH.zip (stable-baselines3 model).")
+              help=f"Comma-separated: stick, {', '.join(CLASSICAL + ANALYSIS)}, or PATH.zip (a stable-baselines3 "
+                   "model).")
 @click.option("--winds", default="data/winds/heldout", show_default=True, help="Wind file(s) or folder.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="results", show_default=True)
 @click.option("--plant", default="native", show_default=True,
