@@ -30,7 +30,8 @@ iterative learning: the flown Δn_z and altitude minus the model's become offset
 (relaxation 0.5, 4 iterations), and the lowest flown peak within ±150 ft is kept. That is an achieved peak of
 the nonlinear env, not a bound: what full knowledge of the wind is worth there, at least.
 
-``python -m agents.oracle`` writes the table of ``agents/README.md`` ("How much is there to gain?").
+``python -m agents.oracle [--plant jsbsim]`` writes the tables of ``agents/README.md`` ("How much is there to
+gain?"); on JSBSim's 737 the LP's model stays the native env's and the iterations correct for the difference.
 """
 
 from __future__ import annotations
@@ -278,9 +279,11 @@ def fly_oracle(env: Any, problem: OracleProblem, policy: PreviewLQRPolicy, itera
     return flown[best], best
 
 
-def headroom(wind: str | Path) -> dict[str, float]:
-    """The preview LQR, the bound and the flown oracle on one wind record (module docstring); g and ft."""
-    env = make_eval_env(wind, **PREVIEW_KWARGS, controls=THROTTLE_CONTROLS)
+def headroom(wind: str | Path, plant: str = "native") -> dict[str, float]:
+    """The preview LQR, the bound and the flown oracle on one wind record (module docstring); g and ft. On
+    ``plant`` "jsbsim" the LQR and the oracle fly JSBSim's 737; the LP's model stays the native env's (the LQR's
+    design model), and the learning iterations correct for the difference."""
+    env = make_eval_env(wind, plant, **PREVIEW_KWARGS, controls=THROTTLE_CONTROLS)
     policy = PreviewLQRPolicy.from_env(env)
     lqr = episode_metrics(run_episode(env, policy, seed=0).trajectory)
     obs, _ = env.reset(seed=0)
@@ -309,12 +312,14 @@ def headroom(wind: str | Path) -> dict[str, float]:
 @click.option("--winds", default="data/winds/heldout", show_default=True, help="Wind file(s) or folder.")
 @click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
               help="Write the table as Markdown here too.")
-def main(winds: str, out_path: str | None) -> None:
+@click.option("--plant", type=click.Choice(["native", "jsbsim"]), default="native", show_default=True,
+              help="The plant the LQR and the oracle fly (the LP's model is the native env's).")
+def main(winds: str, out_path: str | None, plant: str) -> None:
     """The oracle's bound against the autothrottle preview LQR on every wind of WINDS (module docstring)."""
     from turbenv.estimate.validation import markdown_table
     from turbenv.outputs import atomic_write
 
-    rows = [{"wind": f.stem, **headroom(f)} for f in wind_files(winds)]
+    rows = [{"wind": f.stem, **headroom(f, plant)} for f in wind_files(winds)]
     table = pd.DataFrame(rows)
     means = table.drop(columns="wind").mean().to_dict()
     table = pd.concat([table, pd.DataFrame([{"wind": "mean", **means}])], ignore_index=True)
