@@ -52,8 +52,13 @@ from agents.lqr import THROTTLE_CONTROLS, tuned_weights
 from agents.metrics import episode_metrics, run_episode
 from agents.observation import FT
 from agents.policy import clip_action
-from agents.preview_lqr import PREVIEW_KWARGS, PreviewLQRPolicy, SampledWindModel, sampled_wind_model
-from turbenv.envs.plant import PlantConfig
+from agents.preview_lqr import (
+    PREVIEW_KWARGS,
+    PreviewLQRPolicy,
+    SampledWindModel,
+    elevator_linear_range,
+    sampled_wind_model,
+)
 
 ALTITUDE_BAND_FT = 150.0
 FLOWN_BAND_FT = 140.0
@@ -85,7 +90,7 @@ class OracleProblem:
     """Largest |command - position| of the elevator that keeps its rate below the limit (rate limit × τ), rad."""
     altitude_band_m: float = ALTITUDE_BAND_FT * FT
     nz_offset: np.ndarray | None = None
-    """(N,) added to the model's Δn_z,k, k = 1..N (the plant's departure from it, :func:`refine`), g."""
+    """(N,) added to the model's Δn_z,k, k = 1..N (the plant's departure from it, :func:`fly_oracle`), g."""
     z_offset: np.ndarray | None = None
     """(N,) added to the model's z_e,k, k = 1..N, m."""
 
@@ -113,12 +118,11 @@ def problem_for(env: Any, obs: np.ndarray, policy: PreviewLQRPolicy) -> OraclePr
     t = np.arange(n_steps + 1) * model.dt
     w_point = base.wind.at(t)
     w_mean = (w_point[:-1] + 4.0 * base.wind.at(t[:-1] + 0.5 * model.dt) + w_point[1:]) / 6.0
-    config = PlantConfig()
     bounds = np.array([[max(-1.0, (ch.low - ch.centre) / ch.half_range),
                         min(1.0, (ch.high - ch.centre) / ch.half_range)] for ch in base.channels])
     elevator = next(ch for ch in base.channels if ch.name == "elevator")
     return OracleProblem(model, policy.state(obs), w_point, w_mean, bounds, elevator.half_range,
-                         config.rate_limits[0] * config.tau_s[0])
+                         elevator_linear_range(env))
 
 
 def _dynamics(problem: OracleProblem) -> tuple[sparse.csr_matrix, np.ndarray]:

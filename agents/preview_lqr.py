@@ -98,6 +98,13 @@ def sampled_wind_model(env: Any, weights: LQRWeights | None = None,
     return SampledWindModel(np.asarray(sampled.A), Bw[:, :m], Bw[:, m], nz_row(env), d, dt, lin)
 
 
+def elevator_linear_range(env: Any) -> float:
+    """The largest |command - position| of the design model's elevator whose rate, (command - position)/τ, stays
+    within the actuator's rate limit: rate limit × τ, rad."""
+    config = _native(env).plant.config
+    return float(config.rate_limits[0] * config.tau_s[0])
+
+
 def preview_design(env: Any, horizon_s: float, weights: LQRWeights | None = None,
                    reward: RewardWeights | None = None) -> tuple[np.ndarray, np.ndarray]:
     """``(K_x, K_w)`` of the preview LQR for ``env`` over ``horizon_s`` (module docstring); ``K_w`` has

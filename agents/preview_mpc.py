@@ -34,7 +34,7 @@ from scipy import optimize, sparse
 
 from agents.lqr import tuned_weights
 from agents.policy import clip_action
-from agents.preview_lqr import PreviewLQRPolicy, sampled_wind_model
+from agents.preview_lqr import PreviewLQRPolicy, elevator_linear_range, sampled_wind_model
 
 PREDICTION_S = 6.0
 """Prediction horizon L·dt, s."""
@@ -132,8 +132,6 @@ class PreviewMPCPolicy:
     @classmethod
     def from_env(cls, env: Any, channels: tuple[str, ...] = ("elevator",), **kwargs: Any) -> PreviewMPCPolicy:
         """On the env's preview LQR (its tuned weights), correcting ``channels``."""
-        from turbenv.envs.plant import PlantConfig
-
         base = PreviewLQRPolicy.from_env(env)
         model = sampled_wind_model(env, tuned_weights(env, preview=True))
         env_channels = list(env.unwrapped.channels)
@@ -143,8 +141,7 @@ class PreviewMPCPolicy:
         steps = round(PREDICTION_S / model.dt)
         rows = prediction_rows(model.Ad, model.Bd, model.Ed, model.c, model.d, base.kx, base.kw, index, steps, e,
                                model.lin.states.index("elevator_rad"), env_channels[e].half_range)
-        config = PlantConfig()
-        return cls(base, rows, index, config.rate_limits[0] * config.tau_s[0], **kwargs)
+        return cls(base, rows, index, elevator_linear_range(env), **kwargs)
 
     def reset(self) -> None:
         self.failures = 0
