@@ -56,6 +56,16 @@ HYPERPARAMETERS: dict[str, dict[str, Any]] = {
 """Per algorithm: keyword arguments of its constructor (``n_steps`` is per env)."""
 
 
+def hyperparameters(algo: str, log_std_init: float | None = None) -> dict[str, Any]:
+    """:data:`HYPERPARAMETERS` of ``algo``, with PPO's initial log standard deviation replaced if given."""
+    hp = {**HYPERPARAMETERS[algo], "policy_kwargs": dict(HYPERPARAMETERS[algo]["policy_kwargs"])}
+    if log_std_init is not None:
+        if algo != "ppo":
+            raise ValueError("log_std_init is a PPO setting")
+        hp["policy_kwargs"]["log_std_init"] = float(log_std_init)
+    return hp
+
+
 def latest_checkpoint(out: Path) -> tuple[Path, int] | None:
     """The newest complete checkpoint under ``out``: ``checkpoints/rl_model_<N>_steps.zip`` and N, or None.
 
@@ -171,7 +181,8 @@ def make_callbacks(out: Path, log_dir: Path, algo: str, n_envs: int, checkpoint_
     return [checkpoints, evaluation, Progress()]
 
 
-def build_model(algo: str, venv: Any, seed: int, out: Path, resume_from: tuple[Path, int] | None) -> Any:
+def build_model(algo: str, venv: Any, seed: int, out: Path, resume_from: tuple[Path, int] | None,
+                hp: dict[str, Any] | None = None) -> Any:
     """A new model, or the checkpoint's with its VecNormalize statistics and replay buffer."""
     import stable_baselines3 as sb3
     from stable_baselines3.common.vec_env import VecNormalize
@@ -180,7 +191,7 @@ def build_model(algo: str, venv: Any, seed: int, out: Path, resume_from: tuple[P
     if resume_from is None:
         env = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=10.0,
                            gamma=HYPERPARAMETERS[algo]["gamma"])
-        return cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **HYPERPARAMETERS[algo])
+        return cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **(hp or HYPERPARAMETERS[algo]))
     path, steps = resume_from
     stats = path.with_name(f"{CHECKPOINT_PREFIX}_vecnormalize_{steps}_steps.pkl")
     env = VecNormalize.load(str(stats), venv)
@@ -212,7 +223,7 @@ def configure_logger(model: Any, out: Path) -> Path:
 def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: bool = False,
           checkpoint_every: int = 50_000, eval_every: int = 50_000, winds: str | None = None,
           vec: str = "auto", reward_weights: dict[str, float] | None = None, frame_stack: int = 1,
-          agent: AgentSpec | None = None) -> Any:
+          agent: AgentSpec | None = None, log_std_init: float | None = None) -> Any:
     """Train (or resume) and save; returns the model. See the module docstring.
 
     ``reward_weights`` override the env's reward weights (``turbenv.envs.reward.RewardWeights``) in training
@@ -244,12 +255,14 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
     first = 0 if resume_from is None else resume_from[1]
     venv = make_envs(n_envs, seed + first, winds, out / "monitor" / f"from_{first}", vec, env_kwargs, frame_stack,
                      agent)
-    model = build_model(algo, venv, seed, out, resume_from)
+    hp = hyperparameters(algo, log_std_init)
+    model = build_model(algo, venv, seed, out, resume_from, hp)
     log_dir = configure_logger(model, out)
     start = int(model.num_timesteps)
     run.update({"algo": algo, "steps": steps, "seed": seed, "n_envs": n_envs, "winds": winds,
                 "reward_weights": reward_weights or {}, "frame_stack": frame_stack, "agent": agent.as_dict(),
-                "hyperparameters": HYPERPARAMETERS[algo], "checkpoint_every": checkpoint_every,
+                "hyperparameters": run.get("hyperparameters", hp) if resume_from else hp,
+                "checkpoint_every": checkpoint_every,
                 "eval_every": eval_every})
     segments = run.setdefault("segments", [])
     t0 = time.perf_counter()
@@ -304,13 +317,15 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
               help="The env's action channels, comma separated (e.g. elevator,throttle: an autothrottle too).")
 @click.option("--residual-channels", default=None,
               help="With --residual: the channels the network corrects, comma separated (default: all of --controls).")
+@click.option("--log-std-init", type=float, default=None,
+              help="PPO: the initial log standard deviation of the actions (default -1, HYPERPARAMETERS).")
 @click.option("--base-difference", is_flag=True,
               help="With --residual: train on the reward minus the base's own in the same episode (a shadow env).")
 def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, checkpoint_every: int,
          eval_every: int, winds: str | None, vec: str, reward_weight: tuple[str, ...], frame_stack: int,
          residual: str | None, residual_scale: float, preview_s: float, preview_points: int, peak_weight: float,
          band_weight: float, band_ft: float, controls: str, residual_channels: str | None,
-         base_difference: bool) -> None:
+         base_difference: bool, log_std_init: float | None) -> None:
     """Train a stable-baselines3 agent on the plunge env (see the module docstring for what is written)."""
     weights = {}
     for item in reward_weight:
@@ -339,7 +354,7 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
                       channels, corrected, base_difference)
     t0 = time.perf_counter()
     model = train(algo, steps, seed, Path(out), n_envs, resume, checkpoint_every, eval_every, winds, vec,
-                  weights or None, frame_stack, agent)
+                  weights or None, frame_stack, agent, log_std_init)
     click.echo(f"{algo}: {model.num_timesteps} steps in {Path(out)} ({time.perf_counter() - t0:.0f} s wall)")
 
 

@@ -25,7 +25,7 @@ from agents.metrics import episode_metrics, run_episode, wk_filter
 from agents.observation import ObservationMap
 from agents.pid import PIDDamper
 from agents.policy import SB3Policy, StickFixed, vecnormalize_path
-from agents.train import latest_checkpoint, train
+from agents.train import HYPERPARAMETERS, hyperparameters, latest_checkpoint, train
 
 pytestmark = pytest.mark.rl
 
@@ -202,6 +202,19 @@ def test_kill_and_resume_continues_the_step_counter(tmp_path: Path) -> None:
     assert log["time/total_timesteps"].min() > at
     segments = json.loads((out / "run.json").read_text())["segments"]
     assert segments[-1]["from_step"] == at and segments[-1]["to_step"] == at + 1024
+
+
+def test_log_std_init_sets_the_exploration_and_is_recorded(tmp_path: Path) -> None:
+    hp = hyperparameters("ppo", -2.5)
+    assert hp["policy_kwargs"]["log_std_init"] == -2.5
+    assert HYPERPARAMETERS["ppo"]["policy_kwargs"]["log_std_init"] == -1.0  # the table is not changed
+    with pytest.raises(ValueError, match="PPO"):
+        hyperparameters("sac", -2.5)
+    model = train("ppo", 1024, seed=2, out=tmp_path, n_envs=1, checkpoint_every=10**9, eval_every=10**9,
+                  log_std_init=-2.5)
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["hyperparameters"]["policy_kwargs"]["log_std_init"] == -2.5
+    assert float(model.policy.log_std.detach().mean()) == pytest.approx(-2.5, abs=0.05)  # one rollout of updates
 
 
 # ------------------------------------------------------------------------------------------- evaluation
