@@ -220,15 +220,16 @@ def peak_bound(problem: OracleProblem, quiet: bool = False) -> OracleSolution:
     return OracleSolution(best.peak_g, calm.u, calm.x)
 
 
-def linear_closed_loop(problem: OracleProblem, policy: PreviewLQRPolicy) -> float:
-    """Peak |Δn_z| of ``policy``'s gains flown in the linear model through the true wind (its register from the
-    wind at the step grid ahead, zero beyond the record), g."""
+def linear_closed_loop(problem: OracleProblem, policy: Any) -> float:
+    """Peak |Δn_z| of ``policy``'s law (``policy.law(x, register)``: the preview LQR or the MPC on it) flown in the
+    linear model through the true wind (the register from the wind at the step grid ahead, zero beyond the
+    record), g."""
     m = problem.model
-    horizon = policy.kw.shape[1]
+    horizon = policy.register_length
     w_pad = np.concatenate([problem.w_point, np.zeros(horizon)])
     x, peak = problem.x0.copy(), 0.0
     for k in range(problem.steps):
-        u = clip_action(-policy.kx @ x - policy.kw @ w_pad[k:k + horizon], policy.kx.shape[0])
+        u = policy.law(x, w_pad[k:k + horizon])
         x = m.Ad @ x + m.Bd @ u + m.Ed * problem.w_mean[k]
         peak = max(peak, abs(float(m.c @ x + m.d * problem.w_point[k + 1])))
     return peak

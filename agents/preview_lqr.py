@@ -178,6 +178,14 @@ class PreviewLQRPolicy:
     def reset(self) -> None:
         return None
 
+    @property
+    def register_length(self) -> int:
+        """Entries of the wind register: the present wind and the preview on the step grid."""
+        return int(self.kw.shape[1])
+
+    def law(self, x: np.ndarray, register: np.ndarray) -> np.ndarray:
+        """The action for the design state ``x`` and the wind register (the same law on the linear model)."""
+        return clip_action(-self.kx @ x - self.kw @ register, self.kx.shape[0])
+
     def act(self, obs: np.ndarray) -> np.ndarray:
-        u = -self.kx @ self.state(obs) - self.kw @ self.register(obs)
-        return clip_action(u, self.kx.shape[0])
+        return self.law(self.state(obs), self.register(obs))

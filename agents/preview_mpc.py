@@ -156,8 +156,15 @@ class PreviewMPCPolicy:
             return np.zeros(len(self.channels))
         return res.x[:len(self.channels)]
 
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        x, w = self.base.state(obs), self.base.register(obs)
-        u = -self.base.kx @ x - self.base.kw @ w
-        u[self.channels] += self.correction(np.concatenate([x, w]))
+    @property
+    def register_length(self) -> int:
+        return self.base.register_length
+
+    def law(self, x: np.ndarray, register: np.ndarray) -> np.ndarray:
+        """The action for the design state ``x`` and the wind register (the same law on the linear model)."""
+        u = -self.base.kx @ x - self.base.kw @ register
+        u[self.channels] += self.correction(np.concatenate([x, register]))
         return clip_action(u, self.base.kx.shape[0])
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        return self.law(self.base.state(obs), self.base.register(obs))

@@ -116,3 +116,14 @@ def test_the_flown_oracle_beats_the_lqr_on_a_gust(setup: tuple[object, PreviewLQ
     row = headroom(gust)
     assert row["bound_linear_model_g"] <= row["its_gains_in_linear_model_g"]
     assert row["oracle_flown_g"] == pytest.approx(flown["peak_dnz_g"], rel=0.3)
+
+
+def test_a_vanishing_mpc_correction_flies_the_lqr_in_the_linear_model(
+        setup: tuple[object, PreviewLQRPolicy, OracleProblem]) -> None:
+    from agents.preview_mpc import PreviewMPCPolicy
+
+    env, policy, problem = setup
+    quiet = PreviewMPCPolicy.from_env(env, max_correction=1e-9)
+    assert linear_closed_loop(problem, quiet) == pytest.approx(linear_closed_loop(problem, policy), abs=1e-6)
+    free = PreviewMPCPolicy.from_env(env)
+    assert np.isfinite(linear_closed_loop(problem, free)) and free.failures == 0
