@@ -354,7 +354,7 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
                       channels, corrected, base_difference)
     t0 = time.perf_counter()
     model = train(algo, steps, seed, Path(out), n_envs, resume, checkpoint_every, eval_every, winds, vec,
-                  weights or None, frame_stack, agent, log_std_init)
+                  weights or None, frame_stack, agent, log_std_init=log_std_init)
     click.echo(f"{algo}: {model.num_timesteps} steps in {Path(out)} ({time.perf_counter() - t0:.0f} s wall)")
 
 

@@ -161,3 +161,17 @@ def test_base_difference_subtracts_the_base_alone_in_the_same_episode() -> None:
     np.testing.assert_allclose(bases, alone, rtol=0, atol=0)
     with pytest.raises(ValueError, match="residual"):
         AgentSpec(base_difference=True).build(lambda: plain)
+
+
+def test_log_std_init_option_reaches_train(monkeypatch: pytest.MonkeyPatch) -> None:
+    from types import SimpleNamespace
+
+    from click.testing import CliRunner
+
+    from agents import train as train_module
+
+    seen: list = []
+    monkeypatch.setattr(train_module, "train", lambda *a, **k: seen.append(k) or SimpleNamespace(num_timesteps=1))
+    result = CliRunner().invoke(train_module.main, ["--steps", "1", "--out", "unused", "--log-std-init", "-2.5"])
+    assert result.exit_code == 0, result.output
+    assert seen[0]["log_std_init"] == -2.5
