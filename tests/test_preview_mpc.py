@@ -35,6 +35,7 @@ def test_prediction_rows_match_a_simulation_of_the_loop(policy: tuple[PreviewMPC
     rng = np.random.default_rng(3)
     x = rng.normal(scale=[1.0, 0.01, 0.01, 0.01, 5.0, 0.005, 500.0])
     W = rng.normal(scale=2.0, size=nw)
+    z0 = np.concatenate([x, W])  # (x, W) at the start; the loop below moves x and W on
     v = rng.normal(scale=0.2, size=mpc.rows.G.shape[1])
     h = env.unwrapped.channels[0].half_range
     ie = model.lin.states.index("elevator_rad")
@@ -47,8 +48,6 @@ def test_prediction_rows_match_a_simulation_of_the_loop(policy: tuple[PreviewMPC
         x = model.Ad @ x + model.Bd @ u + model.Ed * W[0]
         W = np.concatenate([W[1:], [0.0]])
         dnz.append(model.c @ x + model.d * W[0])
-    rng = np.random.default_rng(3)  # the same draws: z0 = (x, W) at the start
-    z0 = np.concatenate([rng.normal(scale=[1.0, 0.01, 0.01, 0.01, 5.0, 0.005, 500.0]), rng.normal(scale=2.0, size=nw)])
     np.testing.assert_allclose(mpc.rows.F @ z0 + mpc.rows.G @ v, dnz, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(mpc.rows.Fq @ z0 + mpc.rows.Gq @ v, q, rtol=1e-9, atol=1e-12)
     assert z0.size == n + nw
