@@ -50,6 +50,23 @@ def plant_id(plant: str) -> str:
     return env_id
 
 
+OPTIONS_SEED_TAG = 0x7E1D
+"""The reset-option generator of an env seeded ``seed`` is ``default_rng([seed, OPTIONS_SEED_TAG])``."""
+
+
+def draw_wind_options(rng: np.random.Generator, turbulence: Sequence[tuple[str | None, float]] = TRAIN_TURBULENCE,
+                      severities: Sequence[str] = TRAIN_SEVERITIES, max_gusts: int = TRAIN_MAX_GUSTS) -> dict[str, Any]:
+    """One training reset's wind options from ``rng``: a turbulence kind (or none) with its probability, a
+    severity, and 0..``max_gusts`` 1-cos gusts."""
+    p = np.array([w for _, w in turbulence], dtype=float)
+    kind = turbulence[int(rng.choice(len(turbulence), p=p / p.sum()))][0]
+    drawn: dict[str, Any] = {"add_gusts": int(rng.integers(int(max_gusts) + 1))}
+    if kind is not None:
+        drawn["add_turbulence"] = kind
+        drawn["turbulence_severity"] = severities[int(rng.integers(len(severities)))]
+    return drawn
+
+
 class RandomWindOptions(gym.Wrapper):
     """Add random turbulence and 1-cos gusts at every reset, through the env's reset options.
 
@@ -60,22 +77,15 @@ class RandomWindOptions(gym.Wrapper):
     def __init__(self, env: gym.Env, turbulence: Sequence[tuple[str | None, float]] = TRAIN_TURBULENCE,
                  severities: Sequence[str] = TRAIN_SEVERITIES, max_gusts: int = TRAIN_MAX_GUSTS) -> None:
         super().__init__(env)
-        self.kinds = [k for k, _ in turbulence]
-        p = np.array([w for _, w in turbulence], dtype=float)
-        self.p = p / p.sum()
+        self.turbulence = list(turbulence)
         self.severities = list(severities)
         self.max_gusts = int(max_gusts)
         self._rng = np.random.default_rng()
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         if seed is not None:
-            self._rng = np.random.default_rng([int(seed), 0x7E1D])
-        rng = self._rng
-        kind = self.kinds[int(rng.choice(len(self.kinds), p=self.p))]
-        drawn: dict[str, Any] = {"add_gusts": int(rng.integers(self.max_gusts + 1))}
-        if kind is not None:
-            drawn["add_turbulence"] = kind
-            drawn["turbulence_severity"] = self.severities[int(rng.integers(len(self.severities)))]
+            self._rng = np.random.default_rng([int(seed), OPTIONS_SEED_TAG])
+        drawn = draw_wind_options(self._rng, self.turbulence, self.severities, self.max_gusts)
         return self.env.reset(seed=seed, options={**drawn, **(options or {})})
 
 

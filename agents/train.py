@@ -2,7 +2,8 @@
 
 The training env is :func:`agents.envs.make_train_env` (randomised replay of the training winds with added
 turbulence and gusts), vectorised by ``make_vec_env`` (``SubprocVecEnv`` for ``--n-envs`` > 1, else
-``DummyVecEnv``), optionally ``VecFrameStack`` (``--frame-stack K``: the policy sees its last K observations,
+``DummyVecEnv``; ``--vec native``: all ``--n-envs`` in the batched env, :mod:`agents.vec_train`, 5 times the
+steps per second), optionally ``VecFrameStack`` (``--frame-stack K``: the policy sees its last K observations,
 oldest first), under ``VecNormalize`` (observations and rewards). ``--residual BASE`` makes the network's action
 a bounded correction of a tuned baseline's (:mod:`agents.residual`), ``--preview-s/--preview-points`` give the
 policy the wind ahead, ``--peak-weight/--band-weight`` shape the reward (:class:`~agents.spec.AgentSpec`,
@@ -56,13 +57,20 @@ HYPERPARAMETERS: dict[str, dict[str, Any]] = {
 """Per algorithm: keyword arguments of its constructor (``n_steps`` is per env)."""
 
 
-def hyperparameters(algo: str, log_std_init: float | None = None) -> dict[str, Any]:
-    """:data:`HYPERPARAMETERS` of ``algo``, with PPO's initial log standard deviation replaced if given."""
+def hyperparameters(algo: str, log_std_init: float | None = None, n_steps: int | None = None,
+                    batch_size: int | None = None) -> dict[str, Any]:
+    """:data:`HYPERPARAMETERS` of ``algo``, with PPO's initial log standard deviation and rollout length per env
+    (``n_steps``) replaced if given, and the minibatch size (any algorithm)."""
     hp = {**HYPERPARAMETERS[algo], "policy_kwargs": dict(HYPERPARAMETERS[algo]["policy_kwargs"])}
+    for name, value in (("log_std_init", log_std_init), ("n_steps", n_steps)):
+        if value is not None and algo != "ppo":
+            raise ValueError(f"{name} is a PPO setting")
     if log_std_init is not None:
-        if algo != "ppo":
-            raise ValueError("log_std_init is a PPO setting")
         hp["policy_kwargs"]["log_std_init"] = float(log_std_init)
+    if n_steps is not None:
+        hp["n_steps"] = int(n_steps)
+    if batch_size is not None:
+        hp["batch_size"] = int(batch_size)
     return hp
 
 
@@ -119,6 +127,15 @@ def make_envs(n_envs: int, seed: int, winds: str, monitor_dir: Path | None, vec:
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
+    if vec == "native":  # all envs in one batched env (agents.vec_train)
+        from agents.vec_train import make_native_train_env
+
+        if frame_stack > 1:
+            raise click.UsageError("--vec native does not stack frames (--frame-stack 1)")
+        if monitor_dir is not None:
+            monitor_dir.mkdir(parents=True, exist_ok=True)
+        return make_native_train_env(n_envs, seed, agent or AgentSpec(), winds,
+                                     None if monitor_dir is None else str(monitor_dir), **(env_kwargs or {}))
     subproc = vec == "subproc" or (vec == "auto" and n_envs > 1)
     kwargs = {"start_method": "fork"} if subproc else None
     spec = (agent or AgentSpec()).as_dict()
@@ -131,8 +148,10 @@ def make_envs(n_envs: int, seed: int, winds: str, monitor_dir: Path | None, vec:
 
 def make_callbacks(out: Path, log_dir: Path, algo: str, n_envs: int, checkpoint_every: int, eval_every: int,
                    winds: str, seed: int, total: int, env_kwargs: dict[str, Any] | None = None,
-                   frame_stack: int = 1, agent: AgentSpec | None = None) -> list[Any]:
-    """Checkpoints, validation with best-model saving, and the progress bar."""
+                   frame_stack: int = 1, agent: AgentSpec | None = None, monitored: bool = False) -> list[Any]:
+    """Checkpoints, validation with best-model saving, and the progress bar. ``monitored``: the training env is
+    under ``VecMonitor`` (``--vec native``), and the validation env gets one too (SB3 syncs the normalisation
+    statistics through wrapper stacks of the same shape)."""
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
@@ -169,6 +188,14 @@ def make_callbacks(out: Path, log_dir: Path, algo: str, n_envs: int, checkpoint_
     n_val = len(wind_files(winds))
     val = make_vec_env(agent_env, n_envs=1, seed=seed + 10_000,
                        env_kwargs={"maker": "make_validation_env", "agent": spec, "winds": winds, **(env_kwargs or {})})
+    if monitored:
+        import warnings
+
+        from stable_baselines3.common.vec_env import VecMonitor
+
+        with warnings.catch_warnings():  # its episodes' Monitor statistics are not used
+            warnings.filterwarnings("ignore", "The environment is already wrapped with a `Monitor`")
+            val = VecMonitor(val)
     val = VecNormalize(stacked(val, frame_stack), training=False, norm_reward=False)
     evaluation = EvalCallback(val, n_eval_episodes=n_val, eval_freq=max(eval_every // n_envs, 1), deterministic=True,
                               callback_on_new_best=SaveBest(), log_path=str(log_dir), verbose=0)
@@ -223,7 +250,8 @@ def configure_logger(model: Any, out: Path) -> Path:
 def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: bool = False,
           checkpoint_every: int = 50_000, eval_every: int = 50_000, winds: str | None = None,
           vec: str = "auto", reward_weights: dict[str, float] | None = None, frame_stack: int = 1,
-          agent: AgentSpec | None = None, log_std_init: float | None = None) -> Any:
+          agent: AgentSpec | None = None, log_std_init: float | None = None, n_steps: int | None = None,
+          batch_size: int | None = None) -> Any:
     """Train (or resume) and save; returns the model. See the module docstring.
 
     ``reward_weights`` override the env's reward weights (``turbenv.envs.reward.RewardWeights``) in training
@@ -255,11 +283,11 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
     first = 0 if resume_from is None else resume_from[1]
     venv = make_envs(n_envs, seed + first, winds, out / "monitor" / f"from_{first}", vec, env_kwargs, frame_stack,
                      agent)
-    hp = hyperparameters(algo, log_std_init)
+    hp = hyperparameters(algo, log_std_init, n_steps, batch_size)
     model = build_model(algo, venv, seed, out, resume_from, hp)
     log_dir = configure_logger(model, out)
     start = int(model.num_timesteps)
-    run.update({"algo": algo, "steps": steps, "seed": seed, "n_envs": n_envs, "winds": winds,
+    run.update({"algo": algo, "steps": steps, "seed": seed, "n_envs": n_envs, "vec": vec, "winds": winds,
                 "reward_weights": reward_weights or {}, "frame_stack": frame_stack, "agent": agent.as_dict(),
                 "hyperparameters": run.get("hyperparameters", hp) if resume_from else hp,
                 "checkpoint_every": checkpoint_every,
@@ -268,7 +296,7 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
     t0 = time.perf_counter()
     if steps > start:
         callbacks = make_callbacks(out, log_dir, algo, n_envs, checkpoint_every, eval_every, winds, seed, steps,
-                                   env_kwargs, frame_stack, agent)
+                                   env_kwargs, frame_stack, agent, monitored=vec == "native")
         model.learn(total_timesteps=steps - start, callback=callbacks, reset_num_timesteps=False)
     wall = time.perf_counter() - t0
     segments.append({"from_step": start, "to_step": int(model.num_timesteps), "wall_s": round(wall, 1),
@@ -293,8 +321,9 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
 @click.option("--checkpoint-every", type=int, default=50_000, show_default=True, help="Steps between checkpoints.")
 @click.option("--eval-every", type=int, default=50_000, show_default=True, help="Steps between validations.")
 @click.option("--winds", default=None, help="Training wind files (default data/winds/train).")
-@click.option("--vec", type=click.Choice(["auto", "dummy", "subproc"]), default="auto", show_default=True,
-              help="VecEnv class (auto: SubprocVecEnv for more than one env).")
+@click.option("--vec", type=click.Choice(["auto", "dummy", "subproc", "native"]), default="auto", show_default=True,
+              help="VecEnv class (auto: SubprocVecEnv for more than one env; native: the batched env, "
+                   "agents.vec_train).")
 @click.option("--reward-weight", "reward_weight", multiple=True, metavar="NAME=VALUE",
               help="Override one of the env's reward weights (nz, altitude, pitch, roll, control, control_rate).")
 @click.option("--frame-stack", type=click.IntRange(min=1), default=1, show_default=True,
@@ -319,13 +348,16 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
               help="With --residual: the channels the network corrects, comma separated (default: all of --controls).")
 @click.option("--log-std-init", type=float, default=None,
               help="PPO: the initial log standard deviation of the actions (default -1, HYPERPARAMETERS).")
+@click.option("--n-steps", type=click.IntRange(min=1), default=None,
+              help="PPO: rollout steps per env (default 1024, HYPERPARAMETERS).")
+@click.option("--batch-size", type=click.IntRange(min=1), default=None, help="Minibatch size (default 256).")
 @click.option("--base-difference", is_flag=True,
               help="With --residual: train on the reward minus the base's own in the same episode (a shadow env).")
 def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, checkpoint_every: int,
          eval_every: int, winds: str | None, vec: str, reward_weight: tuple[str, ...], frame_stack: int,
          residual: str | None, residual_scale: float, preview_s: float, preview_points: int, peak_weight: float,
          band_weight: float, band_ft: float, controls: str, residual_channels: str | None,
-         base_difference: bool, log_std_init: float | None) -> None:
+         base_difference: bool, log_std_init: float | None, n_steps: int | None, batch_size: int | None) -> None:
     """Train a stable-baselines3 agent on the plunge env (see the module docstring for what is written)."""
     weights = {}
     for item in reward_weight:
@@ -354,7 +386,8 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
                       channels, corrected, base_difference)
     t0 = time.perf_counter()
     model = train(algo, steps, seed, Path(out), n_envs, resume, checkpoint_every, eval_every, winds, vec,
-                  weights or None, frame_stack, agent, log_std_init=log_std_init)
+                  weights or None, frame_stack, agent, log_std_init=log_std_init, n_steps=n_steps,
+                  batch_size=batch_size)
     click.echo(f"{algo}: {model.num_timesteps} steps in {Path(out)} ({time.perf_counter() - t0:.0f} s wall)")
 
 

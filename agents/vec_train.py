@@ -1,0 +1,155 @@
+"""The training env on the native batched plunge env: N aircraft per kernel call instead of one per process.
+
+``agents.train --vec native`` trains on :func:`make_native_train_env`: ``turbenv/TurbulencePlunge-v0``'s
+vector entry point (:class:`turbenv.envs.plunge_vector.TurbulencePlungeVectorEnv`, the same physics and episode
+draws as the single env) under :class:`TrainingVector`, which does for all N envs at once what the single-env
+stack of :func:`agents.envs.make_train_env` and :meth:`agents.spec.AgentSpec.wrap` does for one:
+
+- the random turbulence and gusts of every reset (:class:`agents.envs.RandomWindOptions`' draws, each env from
+  its own generator seeded as that wrapper seeds it);
+- the residual action ``clip(u_base(obs) + scale · clip(a, -1, 1), -1, 1)`` (:class:`agents.residual.ResidualAction`),
+  the base applied as one matrix: every residual base that is a fixed linear map of the observation (the LQR
+  and the preview LQR; :func:`linear_gain` checks it) is ``clip(G obs)``;
+- the reward shaping of :class:`agents.spec.ShapedReward` (peak growth, altitude band).
+
+Per env, the observations, actions and rewards are those of the single-env stack seeded alike, to round-off
+(``tests/test_vec_train.py``). The win is throughput: one policy forward pass and one kernel call per step for
+all N envs, where ``SubprocVecEnv`` pays a forward pass, a pickle round trip and Python wrapper calls per env.
+Not supported here: frame stacking, :class:`~agents.residual.BaseDifference`, and a stateful base (the PID).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import VectorEnv, VectorWrapper
+
+from agents.envs import OPTIONS_SEED_TAG, PLANTS, draw_wind_options, wind_files
+from agents.observation import FT, ObservationMap
+from agents.policy import Policy
+from agents.spec import AgentSpec
+
+
+def linear_gain(policy: Policy, n_obs: int, rng: np.random.Generator | None = None, tol: float = 1e-9) -> np.ndarray:
+    """``G`` with ``policy.act(obs) == clip(G @ obs, -1, 1)`` for every observation: probed column by column on
+    small unit observations, then checked on random ones. ValueError if the policy is not such a map (a stateful
+    or affine controller)."""
+    policy.reset()
+    probe = 1e-3
+    zero = np.asarray(policy.act(np.zeros(n_obs, dtype=np.float32)), dtype=float)
+    if np.any(np.abs(zero) > tol):
+        raise ValueError(f"{policy.name}: not a linear map of the observation (action {zero} at zero)")
+    columns = []
+    for k in range(n_obs):
+        e = np.zeros(n_obs, dtype=np.float32)
+        e[k] = probe
+        columns.append(np.asarray(policy.act(e), dtype=float) / probe)
+    gain = np.column_stack(columns)
+    rng = rng or np.random.default_rng(0)
+    for _ in range(8):
+        obs = (0.05 * rng.standard_normal(n_obs)).astype(np.float32)
+        expected = np.clip(gain @ obs.astype(float), -1.0, 1.0)
+        got = np.asarray(policy.act(obs), dtype=float)
+        if np.max(np.abs(got - expected)) > 1e-5:
+            raise ValueError(f"{policy.name}: not a linear map of the observation (off by "
+                             f"{np.max(np.abs(got - expected)):.3g} on a random observation)")
+    return gain
+
+
+class TrainingVector(VectorWrapper):
+    """Random wind options, the residual action and reward shaping on a batched plunge env (module docstring).
+
+    Parameters
+    ----------
+    env
+        A :class:`~turbenv.envs.plunge_vector.TurbulencePlungeVectorEnv` built with ``spec.env_kwargs()`` and
+        ``randomize=True``.
+    spec
+        The agent's setup (residual base and scale, shaping); ``frame`` stacking and ``base_difference`` are
+        not supported.
+    """
+
+    def __init__(self, env: VectorEnv, spec: AgentSpec) -> None:
+        super().__init__(env)
+        if spec.base_difference:
+            raise ValueError("the batched training env has no shadow env: base_difference is not supported")
+        single = env.unwrapped.env  # the TurbulencePlungeEnv the batch copies
+        self.agent = spec
+        self.map = ObservationMap.from_env(single)
+        n, n_obs = self.num_envs, single.observation_space.shape[0]
+        self.n_channels = single.action_space.shape[0]
+        self.index = np.arange(self.n_channels)
+        self.gain = None
+        if spec.residual is not None:
+            from agents.residual import base_policy, channel_index
+
+            self.gain = linear_gain(base_policy(spec.residual, single), n_obs)
+            picked = channel_index(single, spec.residual_channels)
+            self.index = np.arange(self.n_channels) if picked is None else np.asarray(picked)
+            self.single_action_space = gym.spaces.Box(-1.0, 1.0, (self.index.size,), np.float32)
+            self.action_space = gym.vector.utils.batch_space(self.single_action_space, n)
+        self._rngs = [np.random.default_rng() for _ in range(n)]
+        self._obs = np.zeros((n, n_obs), dtype=np.float32)
+        self._peak = np.zeros(n)
+        self._nz = (self.map.index["delta_nz_g"], self.map.scale["delta_nz_g"])
+        self._alt = (self.map.index["altitude_dev"], self.map.scale["altitude_dev"])
+        self._band_m = float(spec.band_ft) * FT
+
+    def _abs_nz(self, obs: np.ndarray) -> np.ndarray:
+        k, s = self._nz
+        return np.abs(obs[:, k].astype(float) * s)
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
+        """Reset all envs (or ``options["reset_mask"]``'s), each with its own drawn wind options."""
+        n = self.num_envs
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        mask = np.ones(n, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+        seeds = [None] * n if seed is None else ([seed + i for i in range(n)] if isinstance(seed, int) else seed)
+        info: dict[str, Any] = {}
+        for i in np.flatnonzero(mask):
+            if seeds[i] is not None:
+                self._rngs[i] = np.random.default_rng([int(seeds[i]), OPTIONS_SEED_TAG])
+            one = np.arange(n) == i
+            obs, info = self.env.reset(seed=[seeds[j] if j == i else None for j in range(n)],
+                                       options={**draw_wind_options(self._rngs[i]), **options, "reset_mask": one})
+        self._obs[mask] = obs[mask]
+        self._peak[mask] = self._abs_nz(obs)[mask]
+        return self._obs.copy(), info
+
+    def step(self, actions: np.ndarray):
+        """Step with the correction ``actions`` (or the full action without a residual base), shaped reward."""
+        a = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1), -1.0, 1.0)
+        if self.gain is None:
+            applied = a
+        else:
+            applied = np.clip(self._obs.astype(np.float64) @ self.gain.T, -1.0, 1.0)
+            applied[:, self.index] += self.agent.residual_scale * a
+            applied = np.clip(applied, -1.0, 1.0)
+        obs, reward, terminated, truncated, info = self.env.step(applied.astype(np.float32))
+        reward = np.asarray(reward, dtype=np.float64)
+        peak = np.maximum(self._peak, self._abs_nz(obs))
+        k, s = self._alt
+        excess = np.maximum(0.0, np.abs(obs[:, k].astype(float) * s) / self._band_m - 1.0)
+        shaped = reward - self.agent.peak_weight * (peak - self._peak) - self.agent.band_weight * excess**2
+        self._peak, self._obs = peak, obs.copy()
+        return obs, shaped, terminated, truncated, info
+
+
+def make_native_train_env(n_envs: int, seed: int, spec: AgentSpec, winds: Any = None,
+                          monitor_dir: str | None = None, **env_kwargs: Any) -> Any:
+    """The training env of :func:`agents.envs.make_train_env` for ``n_envs`` aircraft at once, as an SB3
+    ``VecEnv`` (under ``VecMonitor``), env i seeded ``seed + i``."""
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from agents.envs import TRAIN_WINDS
+    from turbenv.envs.sb3_vec import sb3_vec_env
+
+    venv = gym.make_vec(PLANTS["native"], num_envs=n_envs, vectorization_mode="vector_entry_point",
+                        wind_files=wind_files(winds or TRAIN_WINDS), randomize=True, **spec.env_kwargs(),
+                        **env_kwargs)
+    wrapped = sb3_vec_env(TrainingVector(venv, spec), info_keys=())
+    wrapped.seed(seed)
+    return VecMonitor(wrapped, filename=None if monitor_dir is None else f"{monitor_dir}/monitor.csv")
