@@ -11,7 +11,10 @@ quantities): from each step's reward it subtracts
 - ``peak_weight ×`` the growth of the episode's largest |Δn_z| (g) in that step: the sum over an episode is
   ``peak_weight ×`` the episode's peak, the quantity of the evaluation table;
 - ``band_weight × max(0, |Δh| / band_ft − 1)²``: a penalty outside the ±``band_ft`` altitude band only (150 ft,
-  the goal's band, by default; a narrower band makes the penalty start before the limit).
+  the goal's band, by default; a narrower band makes the penalty start before the limit);
+- ``load_weight × (|Δn_z| / load_ref_g)^load_power`` every step: with a power well above 2 a smooth stand-in
+  for the peak (the L_p norm tends to the largest value as p grows) whose signal comes at every step of a large
+  load, where the running peak's growth rewards only the steps that set a new maximum.
 """
 
 from __future__ import annotations
@@ -29,15 +32,22 @@ from agents.observation import FT, ObservationMap
 from agents.policy import Policy
 
 
+def load_penalty(dnz_g: Any, weight: float, power: float, ref_g: float) -> Any:
+    """``weight × (|Δn_z| / ref_g)^power`` (g; scalars or arrays), the load term of the shaping."""
+    return weight * (np.abs(dnz_g) / ref_g) ** power if weight else 0.0 * np.abs(dnz_g)
+
+
 class ShapedReward(gym.Wrapper):
     """The env's reward minus a peak-load term and an altitude-band term (see the module docstring)."""
 
     def __init__(self, env: gym.Env, peak_weight: float = 0.0, band_weight: float = 0.0,
-                 band_ft: float = 150.0) -> None:
+                 band_ft: float = 150.0, load_weight: float = 0.0, load_power: float = 6.0,
+                 load_ref_g: float = 0.1) -> None:
         super().__init__(env)
         self.peak_weight = float(peak_weight)
         self.band_weight = float(band_weight)
         self.band_m = float(band_ft) * FT
+        self.load = (float(load_weight), float(load_power), float(load_ref_g))
         self.map = ObservationMap.from_env(env)
         self._peak = 0.0
 
@@ -48,9 +58,11 @@ class ShapedReward(gym.Wrapper):
 
     def step(self, action: np.ndarray):
         obs, reward, terminated, truncated, info = self.env.step(action)
-        peak = max(self._peak, abs(self.map.get(obs, "delta_nz_g")))
+        dnz = abs(self.map.get(obs, "delta_nz_g"))
+        peak = max(self._peak, dnz)
         excess = max(0.0, abs(self.map.get(obs, "altitude_dev")) / self.band_m - 1.0)
-        shaped = float(reward) - self.peak_weight * (peak - self._peak) - self.band_weight * excess**2
+        shaped = (float(reward) - self.peak_weight * (peak - self._peak) - self.band_weight * excess**2
+                  - load_penalty(dnz, *self.load))
         self._peak = peak
         return obs, shaped, terminated, truncated, info
 
@@ -68,7 +80,7 @@ class AgentSpec:
         Largest correction, action units.
     preview_s, preview_points
         The env's wind preview (observation entries ``wind_ahead_*``: a forward-looking lidar); 0: none.
-    peak_weight, band_weight, band_ft
+    peak_weight, band_weight, band_ft, load_weight, load_power, load_ref_g
         Reward shaping in training (:class:`ShapedReward`); 0: the env's reward.
     controls
         The env's action channels (``("elevator", "throttle")``: the agent, and its residual base, also move the
@@ -90,6 +102,9 @@ class AgentSpec:
     controls: tuple[str, ...] = ("elevator",)
     residual_channels: tuple[str, ...] | None = None
     base_difference: bool = False
+    load_weight: float = 0.0
+    load_power: float = 6.0
+    load_ref_g: float = 0.1
 
     def as_dict(self) -> dict[str, Any]:
         channels = None if self.residual_channels is None else list(self.residual_channels)
@@ -118,8 +133,9 @@ class AgentSpec:
         """``env`` (built with :meth:`env_kwargs`) with the training reward and the residual action."""
         from agents.residual import ResidualAction
 
-        if self.peak_weight or self.band_weight:
-            env = ShapedReward(env, self.peak_weight, self.band_weight, self.band_ft)
+        if self.peak_weight or self.band_weight or self.load_weight:
+            env = ShapedReward(env, self.peak_weight, self.band_weight, self.band_ft, self.load_weight,
+                               self.load_power, self.load_ref_g)
         if self.residual is not None:
             env = ResidualAction(env, self.residual, self.residual_scale, self.residual_channels)
         return env

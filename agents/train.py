@@ -342,6 +342,12 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
               help="Reward shaping: weight on (|dh|/band - 1)^2 outside the altitude band.")
 @click.option("--band-ft", type=click.FloatRange(min=0.0, min_open=True), default=150.0, show_default=True,
               help="Reward shaping: half-width of the altitude band, ft (below 150: the term starts before the limit).")
+@click.option("--load-weight", type=click.FloatRange(min=0.0), default=0.0, show_default=True,
+              help="Reward shaping: weight on (|dnz|/load-ref-g)^load-power every step (a stand-in for the peak).")
+@click.option("--load-power", type=click.FloatRange(min=1.0), default=6.0, show_default=True,
+              help="Reward shaping: the power of the load term.")
+@click.option("--load-ref-g", type=click.FloatRange(min=0.0, min_open=True), default=0.1, show_default=True,
+              help="Reward shaping: the load term's reference |dnz|, g.")
 @click.option("--controls", default="elevator", show_default=True,
               help="The env's action channels, comma separated (e.g. elevator,throttle: an autothrottle too).")
 @click.option("--residual-channels", default=None,
@@ -357,7 +363,8 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
          eval_every: int, winds: str | None, vec: str, reward_weight: tuple[str, ...], frame_stack: int,
          residual: str | None, residual_scale: float, preview_s: float, preview_points: int, peak_weight: float,
          band_weight: float, band_ft: float, controls: str, residual_channels: str | None,
-         base_difference: bool, log_std_init: float | None, n_steps: int | None, batch_size: int | None) -> None:
+         base_difference: bool, log_std_init: float | None, n_steps: int | None, batch_size: int | None,
+         load_weight: float, load_power: float, load_ref_g: float) -> None:
     """Train a stable-baselines3 agent on the plunge env (see the module docstring for what is written)."""
     weights = {}
     for item in reward_weight:
@@ -383,7 +390,7 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
     if base_difference and residual is None:
         raise click.BadParameter("needs --residual", param_hint="--base-difference")
     agent = AgentSpec(residual, residual_scale, preview_s, preview_points, peak_weight, band_weight, band_ft,
-                      channels, corrected, base_difference)
+                      channels, corrected, base_difference, load_weight, load_power, load_ref_g)
     t0 = time.perf_counter()
     model = train(algo, steps, seed, Path(out), n_envs, resume, checkpoint_every, eval_every, winds, vec,
                   weights or None, frame_stack, agent, log_std_init=log_std_init, n_steps=n_steps,

@@ -10,7 +10,7 @@ stack of :func:`agents.envs.make_train_env` and :meth:`agents.spec.AgentSpec.wra
 - the residual action ``clip(u_base(obs) + scale · clip(a, -1, 1), -1, 1)`` (:class:`agents.residual.ResidualAction`),
   the base applied as one matrix: every residual base that is a fixed linear map of the observation (the LQR
   and the preview LQR; :func:`linear_gain` checks it) is ``clip(G obs)``;
-- the reward shaping of :class:`agents.spec.ShapedReward` (peak growth, altitude band).
+- the reward shaping of :class:`agents.spec.ShapedReward` (peak growth, altitude band, load power).
 
 Per env, the observations, actions and rewards are those of the single-env stack seeded alike, to round-off
 (``tests/test_vec_train.py``). The win is throughput: one policy forward pass and one kernel call per step for
@@ -29,7 +29,7 @@ from gymnasium.vector import VectorEnv, VectorWrapper
 from agents.envs import OPTIONS_SEED_TAG, PLANTS, draw_wind_options, wind_files
 from agents.observation import FT, ObservationMap
 from agents.policy import Policy
-from agents.spec import AgentSpec
+from agents.spec import AgentSpec, load_penalty
 
 
 def linear_gain(policy: Policy, n_obs: int, rng: np.random.Generator | None = None, tol: float = 1e-9) -> np.ndarray:
@@ -133,7 +133,9 @@ class TrainingVector(VectorWrapper):
         peak = np.maximum(self._peak, self._abs_nz(obs))
         k, s = self._alt
         excess = np.maximum(0.0, np.abs(obs[:, k].astype(float) * s) / self._band_m - 1.0)
-        shaped = reward - self.agent.peak_weight * (peak - self._peak) - self.agent.band_weight * excess**2
+        a_ = self.agent
+        shaped = (reward - a_.peak_weight * (peak - self._peak) - a_.band_weight * excess**2
+                  - load_penalty(self._abs_nz(obs), a_.load_weight, a_.load_power, a_.load_ref_g))
         self._peak, self._obs = peak, obs.copy()
         return obs, shaped, terminated, truncated, info
 

@@ -70,6 +70,33 @@ def test_shaped_reward_sums_to_the_peak_and_penalises_outside_the_band(env: gymn
     assert max(excess) > 0.0
 
 
+def test_load_term_is_the_power_of_each_steps_load(env: gymnasium.Env) -> None:
+    from agents.spec import ShapedReward
+
+    base, _ = _rewards(env)
+    shaped, dnz = _rewards(ShapedReward(env, load_weight=0.5, load_power=6.0, load_ref_g=0.02))
+    np.testing.assert_allclose(base - shaped, 0.5 * (np.abs(dnz[1:]) / 0.02) ** 6, rtol=1e-9, atol=1e-12)
+    assert (base - shaped).max() > 1e-3  # the sine's loads reach the reference
+
+
+def test_load_options_are_recorded_in_the_spec(monkeypatch: pytest.MonkeyPatch) -> None:
+    from types import SimpleNamespace
+
+    from click.testing import CliRunner
+
+    from agents import train as train_module
+
+    seen: list = []
+    monkeypatch.setattr(train_module, "train", lambda *a, **k: seen.append(a[-1]) or SimpleNamespace(num_timesteps=1))
+    result = CliRunner().invoke(train_module.main, ["--steps", "1", "--out", "unused", "--load-weight", "0.03",
+                                                    "--load-power", "4", "--load-ref-g", "0.2"])
+    assert result.exit_code == 0, result.output
+    assert (seen[0].load_weight, seen[0].load_power, seen[0].load_ref_g) == (0.03, 4.0, 0.2)
+    from agents.spec import AgentSpec
+
+    assert AgentSpec.from_dict(seen[0].as_dict()) == seen[0]
+
+
 def test_band_ft_option_is_recorded_in_the_spec(monkeypatch: pytest.MonkeyPatch) -> None:
     from types import SimpleNamespace
 

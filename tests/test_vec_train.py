@@ -16,8 +16,10 @@ from agents.vec_train import linear_gain, make_native_train_env
 
 pytestmark = pytest.mark.rl
 
-SPEC = AgentSpec("lqr-preview", 0.2, 2.0, 8, 60.0, 0.3, 20.0, ("elevator", "throttle"), ("elevator",))
-"""The shipped PPO's setup (a narrow 20 ft band, so that the band term is exercised within the test's steps)."""
+SPEC = AgentSpec("lqr-preview", 0.2, 2.0, 8, 60.0, 0.3, 20.0, ("elevator", "throttle"), ("elevator",),
+                 load_weight=0.03, load_power=6.0, load_ref_g=0.05)
+"""The shipped PPO's setup with the load term (and a narrow 20 ft band, so that the band term is exercised within
+the test's steps)."""
 
 
 def test_linear_gain_reproduces_the_preview_lqr_and_refuses_a_stateful_base() -> None:
