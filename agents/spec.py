@@ -32,22 +32,38 @@ from agents.observation import FT, ObservationMap
 from agents.policy import Policy
 
 
-def load_penalty(dnz_g: Any, weight: float, power: float, ref_g: float) -> Any:
-    """``weight × (|Δn_z| / ref_g)^power`` (g; scalars or arrays), the load term of the shaping."""
-    return weight * (np.abs(dnz_g) / ref_g) ** power if weight else 0.0 * np.abs(dnz_g)
+@dataclass(frozen=True)
+class Shaping:
+    """The weights of the reward shaping (module docstring)."""
+
+    peak_weight: float = 0.0
+    band_weight: float = 0.0
+    band_ft: float = 150.0
+    load_weight: float = 0.0
+    load_power: float = 6.0
+    load_ref_g: float = 0.1
+
+    def penalty(self, dnz_g: Any, peak_g: Any, altitude_dev_m: Any) -> tuple[Any, Any]:
+        """What the shaping subtracts from a step's reward, and the episode's new peak: from the step's |Δn_z|
+        (g), the peak before it and the altitude deviation (m); scalars, or arrays of many envs."""
+        dnz = np.abs(dnz_g)
+        peak = np.maximum(peak_g, dnz)
+        excess = np.maximum(0.0, np.abs(altitude_dev_m) / (self.band_ft * FT) - 1.0)
+        cost = self.peak_weight * (peak - peak_g) + self.band_weight * excess**2
+        if self.load_weight:
+            cost = cost + self.load_weight * (dnz / self.load_ref_g) ** self.load_power
+        return cost, peak
 
 
 class ShapedReward(gym.Wrapper):
-    """The env's reward minus a peak-load term and an altitude-band term (see the module docstring)."""
+    """The env's reward minus a peak-load term, an altitude-band term and a load term (module docstring)."""
 
     def __init__(self, env: gym.Env, peak_weight: float = 0.0, band_weight: float = 0.0,
                  band_ft: float = 150.0, load_weight: float = 0.0, load_power: float = 6.0,
                  load_ref_g: float = 0.1) -> None:
         super().__init__(env)
-        self.peak_weight = float(peak_weight)
-        self.band_weight = float(band_weight)
-        self.band_m = float(band_ft) * FT
-        self.load = (float(load_weight), float(load_power), float(load_ref_g))
+        self.shaping = Shaping(float(peak_weight), float(band_weight), float(band_ft), float(load_weight),
+                               float(load_power), float(load_ref_g))
         self.map = ObservationMap.from_env(env)
         self._peak = 0.0
 
@@ -58,13 +74,9 @@ class ShapedReward(gym.Wrapper):
 
     def step(self, action: np.ndarray):
         obs, reward, terminated, truncated, info = self.env.step(action)
-        dnz = abs(self.map.get(obs, "delta_nz_g"))
-        peak = max(self._peak, dnz)
-        excess = max(0.0, abs(self.map.get(obs, "altitude_dev")) / self.band_m - 1.0)
-        shaped = (float(reward) - self.peak_weight * (peak - self._peak) - self.band_weight * excess**2
-                  - load_penalty(dnz, *self.load))
-        self._peak = peak
-        return obs, shaped, terminated, truncated, info
+        cost, self._peak = self.shaping.penalty(self.map.get(obs, "delta_nz_g"), self._peak,
+                                                self.map.get(obs, "altitude_dev"))
+        return obs, float(reward) - float(cost), terminated, truncated, info
 
 
 @dataclass(frozen=True)
@@ -106,6 +118,11 @@ class AgentSpec:
     load_power: float = 6.0
     load_ref_g: float = 0.1
 
+    def shaping(self) -> Shaping:
+        """The reward shaping's weights."""
+        return Shaping(self.peak_weight, self.band_weight, self.band_ft, self.load_weight, self.load_power,
+                       self.load_ref_g)
+
     def as_dict(self) -> dict[str, Any]:
         channels = None if self.residual_channels is None else list(self.residual_channels)
         return {**asdict(self), "controls": list(self.controls), "residual_channels": channels}
@@ -134,8 +151,7 @@ class AgentSpec:
         from agents.residual import ResidualAction
 
         if self.peak_weight or self.band_weight or self.load_weight:
-            env = ShapedReward(env, self.peak_weight, self.band_weight, self.band_ft, self.load_weight,
-                               self.load_power, self.load_ref_g)
+            env = ShapedReward(env, **asdict(self.shaping()))
         if self.residual is not None:
             env = ResidualAction(env, self.residual, self.residual_scale, self.residual_channels)
         return env

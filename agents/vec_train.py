@@ -27,9 +27,9 @@ import numpy as np
 from gymnasium.vector import VectorEnv, VectorWrapper
 
 from agents.envs import OPTIONS_SEED_TAG, PLANTS, draw_wind_options, wind_files
-from agents.observation import FT, ObservationMap
+from agents.observation import ObservationMap
 from agents.policy import Policy
-from agents.spec import AgentSpec, load_penalty
+from agents.spec import AgentSpec
 
 
 def linear_gain(policy: Policy, n_obs: int, rng: np.random.Generator | None = None, tol: float = 1e-9) -> np.ndarray:
@@ -95,7 +95,7 @@ class TrainingVector(VectorWrapper):
         self._peak = np.zeros(n)
         self._nz = (self.map.index["delta_nz_g"], self.map.scale["delta_nz_g"])
         self._alt = (self.map.index["altitude_dev"], self.map.scale["altitude_dev"])
-        self._band_m = float(spec.band_ft) * FT
+        self.shaping = spec.shaping()
 
     def _abs_nz(self, obs: np.ndarray) -> np.ndarray:
         k, s = self._nz
@@ -129,15 +129,10 @@ class TrainingVector(VectorWrapper):
             applied[:, self.index] += self.agent.residual_scale * a
             applied = np.clip(applied, -1.0, 1.0)
         obs, reward, terminated, truncated, info = self.env.step(applied.astype(np.float32))
-        reward = np.asarray(reward, dtype=np.float64)
-        peak = np.maximum(self._peak, self._abs_nz(obs))
         k, s = self._alt
-        excess = np.maximum(0.0, np.abs(obs[:, k].astype(float) * s) / self._band_m - 1.0)
-        a_ = self.agent
-        shaped = (reward - a_.peak_weight * (peak - self._peak) - a_.band_weight * excess**2
-                  - load_penalty(self._abs_nz(obs), a_.load_weight, a_.load_power, a_.load_ref_g))
-        self._peak, self._obs = peak, obs.copy()
-        return obs, shaped, terminated, truncated, info
+        cost, self._peak = self.shaping.penalty(self._abs_nz(obs), self._peak, obs[:, k].astype(float) * s)
+        self._obs = obs.copy()
+        return obs, np.asarray(reward, dtype=np.float64) - cost, terminated, truncated, info
 
 
 def make_native_train_env(n_envs: int, seed: int, spec: AgentSpec, winds: Any = None,
