@@ -147,6 +147,10 @@ class ResidualPolicy:
         return combine(self.base.act(obs), self.correction.act(obs), self.scale, self.index)
 
 
+BASE_DIFFERENCE_SEED_TAG = 0xBA5E
+""":class:`BaseDifference`'s episode-seed generator of an env seeded ``seed`` is ``default_rng([seed, tag])``."""
+
+
 class BaseDifference(gym.Wrapper):
     """The reward minus the one the residual base alone earns in the same episode: a control variate.
 
@@ -170,7 +174,7 @@ class BaseDifference(gym.Wrapper):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         if seed is not None:
-            self._rng = np.random.default_rng([int(seed), 0xBA5E])
+            self._rng = np.random.default_rng([int(seed), BASE_DIFFERENCE_SEED_TAG])
         episode = int(self._rng.integers(2**31 - 1))
         self.shadow.reset(seed=episode, options=options)
         self._shadow_done = False

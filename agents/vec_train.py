@@ -10,12 +10,15 @@ stack of :func:`agents.envs.make_train_env` and :meth:`agents.spec.AgentSpec.wra
 - the residual action ``clip(u_base(obs) + scale · clip(a, -1, 1), -1, 1)`` (:class:`agents.residual.ResidualAction`),
   the base applied as one matrix: every residual base that is a fixed linear map of the observation (the LQR
   and the preview LQR; :func:`linear_gain` checks it) is ``clip(G obs)``;
-- the reward shaping of :class:`agents.spec.ShapedReward` (peak growth, altitude band, load power).
+- the reward shaping of :class:`agents.spec.ShapedReward` (peak growth, altitude band, load power);
+- with ``base_difference``, :class:`agents.residual.BaseDifference`: the reward minus the shaped reward of the
+  base alone in the same episode, flown by a second batched env (the shadow) reset with the same seeds and
+  options, each episode seeded from a generator of its env.
 
 Per env, the observations, actions and rewards are those of the single-env stack seeded alike, to round-off
 (``tests/test_vec_train.py``). The win is throughput: one policy forward pass and one kernel call per step for
 all N envs, where ``SubprocVecEnv`` pays a forward pass, a pickle round trip and Python wrapper calls per env.
-Not supported here: frame stacking, :class:`~agents.residual.BaseDifference`, and a stateful base (the PID).
+Not supported here: frame stacking and a stateful base (the PID).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from gymnasium.vector import VectorEnv, VectorWrapper
 from agents.envs import OPTIONS_SEED_TAG, PLANTS, draw_wind_options, wind_files
 from agents.observation import ObservationMap
 from agents.policy import Policy
+from agents.residual import BASE_DIFFERENCE_SEED_TAG
 from agents.spec import AgentSpec
 
 
@@ -67,14 +71,16 @@ class TrainingVector(VectorWrapper):
         A :class:`~turbenv.envs.plunge_vector.TurbulencePlungeVectorEnv` built with ``spec.env_kwargs()`` and
         ``randomize=True``.
     spec
-        The agent's setup (residual base and scale, shaping); ``frame`` stacking and ``base_difference`` are
-        not supported.
+        The agent's setup (residual base and scale, shaping, base difference).
+    shadow
+        With ``spec.base_difference``: a second batched env built as ``env``, flown by the base alone.
     """
 
-    def __init__(self, env: VectorEnv, spec: AgentSpec) -> None:
+    def __init__(self, env: VectorEnv, spec: AgentSpec, shadow: VectorEnv | None = None) -> None:
         super().__init__(env)
-        if spec.base_difference:
-            raise ValueError("the batched training env has no shadow env: base_difference is not supported")
+        if spec.base_difference and (shadow is None or spec.residual is None):
+            raise ValueError("base_difference needs a residual base and a shadow env")
+        self.shadow = shadow if spec.base_difference else None
         single = env.unwrapped.env  # the TurbulencePlungeEnv the batch copies
         self.agent = spec
         self.map = ObservationMap.from_env(single)
@@ -91,8 +97,11 @@ class TrainingVector(VectorWrapper):
             self.single_action_space = gym.spaces.Box(-1.0, 1.0, (self.index.size,), np.float32)
             self.action_space = gym.vector.utils.batch_space(self.single_action_space, n)
         self._rngs = [np.random.default_rng() for _ in range(n)]
+        self._episode_rngs = [np.random.default_rng() for _ in range(n)]
         self._obs = np.zeros((n, n_obs), dtype=np.float32)
         self._peak = np.zeros(n)
+        self._shadow_obs, self._shadow_peak = np.zeros_like(self._obs), np.zeros(n)
+        self._shadow_live = np.zeros(n, dtype=bool)
         self._nz = (self.map.index["delta_nz_g"], self.map.scale["delta_nz_g"])
         self._alt = (self.map.index["altitude_dev"], self.map.scale["altitude_dev"])
         self.shaping = spec.shaping()
@@ -110,11 +119,21 @@ class TrainingVector(VectorWrapper):
         seeds = [None] * n if seed is None else ([seed + i for i in range(n)] if isinstance(seed, int) else seed)
         info: dict[str, Any] = {}
         for i in np.flatnonzero(mask):
-            if seeds[i] is not None:
-                self._rngs[i] = np.random.default_rng([int(seeds[i]), OPTIONS_SEED_TAG])
+            env_seed = seeds[i]
+            if self.shadow is not None:  # BaseDifference: every episode seeded from the env's own generator
+                if env_seed is not None:
+                    self._episode_rngs[i] = np.random.default_rng([int(env_seed), BASE_DIFFERENCE_SEED_TAG])
+                env_seed = int(self._episode_rngs[i].integers(2**31 - 1))
+            if env_seed is not None:
+                self._rngs[i] = np.random.default_rng([int(env_seed), OPTIONS_SEED_TAG])
             one = np.arange(n) == i
-            obs, info = self.env.reset(seed=[seeds[j] if j == i else None for j in range(n)],
-                                       options={**draw_wind_options(self._rngs[i]), **options, "reset_mask": one})
+            episode = {"seed": [env_seed if j == i else None for j in range(n)],
+                       "options": {**draw_wind_options(self._rngs[i]), **options, "reset_mask": one}}
+            obs, info = self.env.reset(**episode)
+            if self.shadow is not None:
+                shadow_obs, _ = self.shadow.reset(**episode)
+                self._shadow_obs[i], self._shadow_peak[i] = shadow_obs[i], self._abs_nz(shadow_obs)[i]
+                self._shadow_live[i] = True
         self._obs[mask] = obs[mask]
         self._peak[mask] = self._abs_nz(obs)[mask]
         return self._obs.copy(), info
@@ -129,10 +148,27 @@ class TrainingVector(VectorWrapper):
             applied[:, self.index] += self.agent.residual_scale * a
             applied = np.clip(applied, -1.0, 1.0)
         obs, reward, terminated, truncated, info = self.env.step(applied.astype(np.float32))
-        k, s = self._alt
-        cost, self._peak = self.shaping.penalty(self._abs_nz(obs), self._peak, obs[:, k].astype(float) * s)
+        shaped, self._peak = self._shaped(obs, reward, self._peak)
         self._obs = obs.copy()
-        return obs, np.asarray(reward, dtype=np.float64) - cost, terminated, truncated, info
+        if self.shadow is not None:  # the base alone in the same episode; 0 once its episode has ended
+            base = np.clip(self._shadow_obs.astype(np.float64) @ self.gain.T, -1.0, 1.0)
+            s_obs, s_reward, s_term, s_trunc, _ = self.shadow.step(base.astype(np.float32))
+            s_shaped, self._shadow_peak = self._shaped(s_obs, s_reward, self._shadow_peak)
+            shaped = shaped - np.where(self._shadow_live, s_shaped, 0.0)
+            self._shadow_live &= ~(s_term | s_trunc)
+            self._shadow_obs = s_obs.copy()
+        return obs, shaped, terminated, truncated, info
+
+    def close(self, **kwargs: Any) -> None:
+        if self.shadow is not None:
+            self.shadow.close()
+        super().close(**kwargs)
+
+    def _shaped(self, obs: np.ndarray, reward: np.ndarray, peak: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The shaped rewards of one batched step and the episodes' new peaks."""
+        k, s = self._alt
+        cost, peak = self.shaping.penalty(self._abs_nz(obs), peak, obs[:, k].astype(float) * s)
+        return np.asarray(reward, dtype=np.float64) - cost, peak
 
 
 def make_native_train_env(n_envs: int, seed: int, spec: AgentSpec, winds: Any = None,
@@ -144,9 +180,12 @@ def make_native_train_env(n_envs: int, seed: int, spec: AgentSpec, winds: Any = 
     from agents.envs import TRAIN_WINDS
     from turbenv.envs.sb3_vec import sb3_vec_env
 
-    venv = gym.make_vec(PLANTS["native"], num_envs=n_envs, vectorization_mode="vector_entry_point",
-                        wind_files=wind_files(winds or TRAIN_WINDS), randomize=True, **spec.env_kwargs(),
-                        **env_kwargs)
-    wrapped = sb3_vec_env(TrainingVector(venv, spec), info_keys=())
+    def batch() -> VectorEnv:
+        return gym.make_vec(PLANTS["native"], num_envs=n_envs, vectorization_mode="vector_entry_point",
+                            wind_files=wind_files(winds or TRAIN_WINDS), randomize=True, **spec.env_kwargs(),
+                            **env_kwargs)
+
+    shadow = batch() if spec.base_difference else None
+    wrapped = sb3_vec_env(TrainingVector(batch(), spec, shadow), info_keys=())
     wrapped.seed(seed)
     return VecMonitor(wrapped, filename=None if monitor_dir is None else f"{monitor_dir}/monitor.csv")

@@ -77,4 +77,31 @@ def test_training_on_the_batched_env_writes_a_run_that_says_so(tmp_path: Path) -
     with pytest.raises(Exception, match="frame"):
         train("ppo", 512, seed=1, out=tmp_path / "fs", n_envs=4, vec="native", agent=SPEC, frame_stack=2)
     with pytest.raises(ValueError, match="base_difference"):
-        make_native_train_env(2, 0, AgentSpec("lqr-preview", 0.2, 2.0, 8, base_difference=True))
+        make_native_train_env(2, 0, AgentSpec(None, 0.2, 2.0, 8, base_difference=True))
+
+
+def test_batched_base_difference_matches_the_single_env_stack() -> None:
+    from dataclasses import replace
+
+    spec = replace(SPEC, base_difference=True)
+    n, seed, steps = 2, 5, 150
+    kwargs = {"max_episode_steps": 60}
+    venv = make_native_train_env(n, seed, spec, **kwargs)
+    singles = [agent_env("make_train_env", spec.as_dict(), **kwargs) for _ in range(n)]
+    obs_v = venv.reset()
+    for i, env in enumerate(singles):
+        np.testing.assert_allclose(obs_v[i], env.reset(seed=seed + i)[0], atol=1e-6)
+    rng = np.random.default_rng(2)
+    for _ in range(steps):
+        a = rng.uniform(-1.0, 1.0, (n, 1)).astype(np.float32)
+        obs_v, rew_v, done_v, _ = venv.step(a)
+        for i, env in enumerate(singles):
+            obs, reward, terminated, truncated, info = env.step(a[i])
+            assert bool(done_v[i]) == (terminated or truncated)
+            if terminated or truncated:
+                obs, _ = env.reset()
+            np.testing.assert_allclose(obs_v[i], obs, atol=1e-5)
+            base = info["base_reward"]  # the agent's reward minus this: float32 round-off of both
+            assert rew_v[i] == pytest.approx(reward, abs=1e-5 + 2e-6 * (abs(reward + base) + abs(base)))
+            assert abs(base) > 0.0
+    venv.close()
