@@ -7,7 +7,8 @@ steps per second), optionally ``VecFrameStack`` (``--frame-stack K``: the policy
 oldest first), under ``VecNormalize`` (observations and rewards). ``--residual BASE`` makes the network's action
 a bounded correction of a tuned baseline's (:mod:`agents.residual`), ``--preview-s/--preview-points`` give the
 policy the wind ahead, ``--peak-weight/--band-weight`` shape the reward (:class:`~agents.spec.AgentSpec`,
-recorded in ``run.json``, ``best.json`` and ``final.json``). Written to ``--out``:
+recorded in ``run.json``, ``best.json`` and ``final.json``), ``--hp NAME=JSON`` overrides a constructor argument
+(e.g. a linear actor with state-dependent exploration, round 11 of agents/README). Written to ``--out``:
 
 =====================================  =====================================================================
 ``checkpoints/rl_model_<N>_steps.zip``  every ``--checkpoint-every`` steps, with ``rl_model_vecnormalize_<N>_steps.pkl``
@@ -29,22 +30,19 @@ from __future__ import annotations
 
 import json
 import os
-import pickle
-import re
 import time
-import zipfile
 from pathlib import Path
 from typing import Any
 
 import click
 
+from agents.checkpoints import CHECKPOINT_PREFIX, latest_checkpoint
 from agents.spec import AgentSpec
 
 # before torch (imported in train()) starts its OpenMP runtime: spinning worker threads steal the envs' core
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 ALGOS = ("ppo", "sac", "td3")
-CHECKPOINT_PREFIX = "rl_model"
 HYPERPARAMETERS: dict[str, dict[str, Any]] = {
     "ppo": {"n_steps": 1024, "batch_size": 256, "n_epochs": 10, "learning_rate": 3e-4, "gamma": 0.99,
             "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0,
@@ -58,9 +56,10 @@ HYPERPARAMETERS: dict[str, dict[str, Any]] = {
 
 
 def hyperparameters(algo: str, log_std_init: float | None = None, n_steps: int | None = None,
-                    batch_size: int | None = None) -> dict[str, Any]:
+                    batch_size: int | None = None, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
     """:data:`HYPERPARAMETERS` of ``algo``, with PPO's initial log standard deviation and rollout length per env
-    (``n_steps``) replaced if given, and the minibatch size (any algorithm)."""
+    (``n_steps``) replaced if given, the minibatch size (any algorithm), and then ``overrides`` (constructor
+    keyword arguments, ``--hp``; a ``policy_kwargs`` override updates the default ``policy_kwargs``)."""
     hp = {**HYPERPARAMETERS[algo], "policy_kwargs": dict(HYPERPARAMETERS[algo]["policy_kwargs"])}
     for name, value in (("log_std_init", log_std_init), ("n_steps", n_steps)):
         if value is not None and algo != "ppo":
@@ -71,38 +70,35 @@ def hyperparameters(algo: str, log_std_init: float | None = None, n_steps: int |
         hp["n_steps"] = int(n_steps)
     if batch_size is not None:
         hp["batch_size"] = int(batch_size)
+    for name, value in (overrides or {}).items():
+        if name == "policy_kwargs":
+            if not isinstance(value, dict):
+                raise ValueError(f"policy_kwargs must be a JSON object, got {value!r}")
+            hp["policy_kwargs"].update(value)
+        else:
+            hp[name] = value
     return hp
 
 
-def latest_checkpoint(out: Path) -> tuple[Path, int] | None:
-    """The newest complete checkpoint under ``out``: ``checkpoints/rl_model_<N>_steps.zip`` and N, or None.
+def parse_overrides(algo: str, items: tuple[str, ...]) -> dict[str, Any]:
+    """``NAME=JSON`` items (``--hp``) as a dict, each NAME checked against the algorithm's constructor."""
+    import inspect
 
-    Complete: the model file is a readable zip and its VecNormalize statistics exist (a run killed while
-    writing a checkpoint leaves an incomplete one, which is skipped).
-    """
-    found = []
-    for p in (out / "checkpoints").glob(f"{CHECKPOINT_PREFIX}_*_steps.zip"):
-        m = re.fullmatch(rf"{CHECKPOINT_PREFIX}_(\d+)_steps\.zip", p.name)
-        stats = p.with_name(f"{CHECKPOINT_PREFIX}_vecnormalize_{m.group(1)}_steps.pkl") if m else None
-        if m and _complete(p, stats):
-            found.append((int(m.group(1)), p))
-    if not found:
-        return None
-    steps, path = max(found)
-    return path, steps
+    import stable_baselines3 as sb3
 
-
-def _complete(model: Path, stats: Path) -> bool:
-    """Whether a checkpoint's model zip and VecNormalize pickle both read back."""
-    try:
-        with zipfile.ZipFile(model) as z:
-            if z.testzip() is not None:
-                return False
-        with open(stats, "rb") as fh:
-            pickle.load(fh)
-    except (zipfile.BadZipFile, OSError, EOFError, pickle.UnpicklingError):
-        return False
-    return True
+    allowed = set(inspect.signature(getattr(sb3, algo.upper())).parameters) - {"policy", "env", "seed", "device"}
+    out: dict[str, Any] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep or name not in allowed:
+            raise click.BadParameter(f"{item!r}: expected NAME=JSON with NAME a {algo.upper()} argument "
+                                     f"({', '.join(sorted(allowed))})", param_hint="--hp")
+        try:
+            out[name] = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise click.BadParameter(f"{item!r}: the value is not JSON ({exc.msg})", param_hint="--hp") from None
+    return out
 
 
 def stacked(venv: Any, frame_stack: int) -> Any:
@@ -251,7 +247,7 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
           checkpoint_every: int = 50_000, eval_every: int = 50_000, winds: str | None = None,
           vec: str = "auto", reward_weights: dict[str, float] | None = None, frame_stack: int = 1,
           agent: AgentSpec | None = None, log_std_init: float | None = None, n_steps: int | None = None,
-          batch_size: int | None = None) -> Any:
+          batch_size: int | None = None, overrides: dict[str, Any] | None = None) -> Any:
     """Train (or resume) and save; returns the model. See the module docstring.
 
     ``reward_weights`` override the env's reward weights (``turbenv.envs.reward.RewardWeights``) in training
@@ -283,7 +279,7 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
     first = 0 if resume_from is None else resume_from[1]
     venv = make_envs(n_envs, seed + first, winds, out / "monitor" / f"from_{first}", vec, env_kwargs, frame_stack,
                      agent)
-    hp = hyperparameters(algo, log_std_init, n_steps, batch_size)
+    hp = hyperparameters(algo, log_std_init, n_steps, batch_size, overrides)
     model = build_model(algo, venv, seed, out, resume_from, hp)
     log_dir = configure_logger(model, out)
     start = int(model.num_timesteps)
@@ -357,6 +353,8 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
 @click.option("--n-steps", type=click.IntRange(min=1), default=None,
               help="PPO: rollout steps per env (default 1024, HYPERPARAMETERS).")
 @click.option("--batch-size", type=click.IntRange(min=1), default=None, help="Minibatch size (default 256).")
+@click.option("--hp", "hp_items", multiple=True, metavar="NAME=JSON",
+              help='Override a constructor argument, e.g. --hp use_sde=true --hp \'policy_kwargs={"net_arch": []}\'.')
 @click.option("--base-difference", is_flag=True,
               help="With --residual: train on the reward minus the base's own in the same episode (a shadow env).")
 def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, checkpoint_every: int,
@@ -364,7 +362,7 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
          residual: str | None, residual_scale: float, preview_s: float, preview_points: int, peak_weight: float,
          band_weight: float, band_ft: float, controls: str, residual_channels: str | None,
          base_difference: bool, log_std_init: float | None, n_steps: int | None, batch_size: int | None,
-         load_weight: float, load_power: float, load_ref_g: float) -> None:
+         load_weight: float, load_power: float, load_ref_g: float, hp_items: tuple[str, ...]) -> None:
     """Train a stable-baselines3 agent on the plunge env (see the module docstring for what is written)."""
     weights = {}
     for item in reward_weight:
@@ -394,7 +392,7 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
     t0 = time.perf_counter()
     model = train(algo, steps, seed, Path(out), n_envs, resume, checkpoint_every, eval_every, winds, vec,
                   weights or None, frame_stack, agent, log_std_init=log_std_init, n_steps=n_steps,
-                  batch_size=batch_size)
+                  batch_size=batch_size, overrides=parse_overrides(algo, hp_items))
     click.echo(f"{algo}: {model.num_timesteps} steps in {Path(out)} ({time.perf_counter() - t0:.0f} s wall)")
 
 

@@ -25,7 +25,7 @@ from agents.metrics import episode_metrics, run_episode, wk_filter
 from agents.observation import ObservationMap
 from agents.pid import PIDDamper
 from agents.policy import SB3Policy, StickFixed, vecnormalize_path
-from agents.train import HYPERPARAMETERS, hyperparameters, latest_checkpoint, train
+from agents.train import HYPERPARAMETERS, hyperparameters, latest_checkpoint, parse_overrides, train
 
 pytestmark = pytest.mark.rl
 
@@ -215,6 +215,33 @@ def test_log_std_init_sets_the_exploration_and_is_recorded(tmp_path: Path) -> No
     run = json.loads((tmp_path / "run.json").read_text())
     assert run["hyperparameters"]["policy_kwargs"]["log_std_init"] == -2.5
     assert float(model.policy.log_std.detach().mean()) == pytest.approx(-2.5, abs=0.05)  # one rollout of updates
+
+
+def test_hp_overrides_build_a_linear_actor_with_state_dependent_exploration(tmp_path: Path,
+                                                                           short_wind: Path) -> None:
+    import click
+
+    items = ("use_sde=true", "sde_sample_freq=-1", 'policy_kwargs={"net_arch": {"pi": [], "vf": [16]}}')
+    overrides = parse_overrides("ppo", items)
+    hp = hyperparameters("ppo", overrides=overrides)
+    assert hp["use_sde"] is True and hp["sde_sample_freq"] == -1
+    assert hp["policy_kwargs"] == {"log_std_init": -1.0, "net_arch": {"pi": [], "vf": [16]}}  # merged
+    assert HYPERPARAMETERS["ppo"]["policy_kwargs"]["net_arch"]["pi"] == [64, 64]  # the table is not changed
+    for bad, message in (("use_sd=true", "PPO argument"), ("use_sde", "NAME=JSON"), ("gamma=0,9", "not JSON")):
+        with pytest.raises(click.BadParameter, match=message):
+            parse_overrides("ppo", (bad,))
+    with pytest.raises(click.BadParameter, match="PPO argument"):
+        parse_overrides("ppo", ("buffer_size=10",))  # a SAC argument
+    model = train("ppo", 512, seed=3, out=tmp_path, n_envs=1, checkpoint_every=10**9, eval_every=10**9,
+                  n_steps=256, batch_size=64, overrides=overrides)
+    assert model.policy.use_sde and model.policy.action_net.in_features == model.observation_space.shape[0]
+    assert json.loads((tmp_path / "run.json").read_text())["hyperparameters"]["use_sde"] is True
+    policy = SB3Policy.load(tmp_path / "final.zip")
+    env = make_eval_env(short_wind)
+    o, _ = env.reset(seed=0)
+    acts = [policy.act(o) for _ in range(3)]  # deterministic: the mean, not a draw of the exploration
+    np.testing.assert_array_equal(acts[0], acts[1])
+    np.testing.assert_array_equal(acts[0], acts[2])
 
 
 # ------------------------------------------------------------------------------------------- evaluation
