@@ -37,68 +37,11 @@ from typing import Any
 import click
 
 from agents.checkpoints import CHECKPOINT_PREFIX, latest_checkpoint
+from agents.hyperparameters import ALGOS, HYPERPARAMETERS, hyperparameters, parse_overrides
 from agents.spec import AgentSpec
 
 # before torch (imported in train()) starts its OpenMP runtime: spinning worker threads steal the envs' core
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-
-ALGOS = ("ppo", "sac", "td3")
-HYPERPARAMETERS: dict[str, dict[str, Any]] = {
-    "ppo": {"n_steps": 1024, "batch_size": 256, "n_epochs": 10, "learning_rate": 3e-4, "gamma": 0.99,
-            "gae_lambda": 0.95, "clip_range": 0.2, "ent_coef": 0.0,
-            "policy_kwargs": {"log_std_init": -1.0, "net_arch": {"pi": [64, 64], "vf": [64, 64]}}},
-    "sac": {"buffer_size": 200_000, "learning_starts": 5_000, "batch_size": 256, "learning_rate": 3e-4,
-            "gamma": 0.99, "policy_kwargs": {"net_arch": [64, 64]}},
-    "td3": {"buffer_size": 200_000, "learning_starts": 5_000, "batch_size": 256, "learning_rate": 3e-4,
-            "gamma": 0.99, "policy_kwargs": {"net_arch": [64, 64]}},
-}
-"""Per algorithm: keyword arguments of its constructor (``n_steps`` is per env)."""
-
-
-def hyperparameters(algo: str, log_std_init: float | None = None, n_steps: int | None = None,
-                    batch_size: int | None = None, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-    """:data:`HYPERPARAMETERS` of ``algo``, with PPO's initial log standard deviation and rollout length per env
-    (``n_steps``) replaced if given, the minibatch size (any algorithm), and then ``overrides`` (constructor
-    keyword arguments, ``--hp``; a ``policy_kwargs`` override updates the default ``policy_kwargs``)."""
-    hp = {**HYPERPARAMETERS[algo], "policy_kwargs": dict(HYPERPARAMETERS[algo]["policy_kwargs"])}
-    for name, value in (("log_std_init", log_std_init), ("n_steps", n_steps)):
-        if value is not None and algo != "ppo":
-            raise ValueError(f"{name} is a PPO setting")
-    if log_std_init is not None:
-        hp["policy_kwargs"]["log_std_init"] = float(log_std_init)
-    if n_steps is not None:
-        hp["n_steps"] = int(n_steps)
-    if batch_size is not None:
-        hp["batch_size"] = int(batch_size)
-    for name, value in (overrides or {}).items():
-        if name == "policy_kwargs":
-            if not isinstance(value, dict):
-                raise ValueError(f"policy_kwargs must be a JSON object, got {value!r}")
-            hp["policy_kwargs"].update(value)
-        else:
-            hp[name] = value
-    return hp
-
-
-def parse_overrides(algo: str, items: tuple[str, ...]) -> dict[str, Any]:
-    """``NAME=JSON`` items (``--hp``) as a dict, each NAME checked against the algorithm's constructor."""
-    import inspect
-
-    import stable_baselines3 as sb3
-
-    allowed = set(inspect.signature(getattr(sb3, algo.upper())).parameters) - {"policy", "env", "seed", "device"}
-    out: dict[str, Any] = {}
-    for item in items:
-        name, sep, text = item.partition("=")
-        name = name.strip()
-        if not sep or name not in allowed:
-            raise click.BadParameter(f"{item!r}: expected NAME=JSON with NAME a {algo.upper()} argument "
-                                     f"({', '.join(sorted(allowed))})", param_hint="--hp")
-        try:
-            out[name] = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise click.BadParameter(f"{item!r}: the value is not JSON ({exc.msg})", param_hint="--hp") from None
-    return out
 
 
 def stacked(venv: Any, frame_stack: int) -> Any:
@@ -118,8 +61,10 @@ def agent_env(maker: str, agent: dict[str, Any], **kwargs: Any) -> Any:
 
 
 def make_envs(n_envs: int, seed: int, winds: str, monitor_dir: Path | None, vec: str = "auto",
-              env_kwargs: dict[str, Any] | None = None, frame_stack: int = 1, agent: AgentSpec | None = None) -> Any:
-    """The vectorised training env (not yet normalised); ``env_kwargs`` go to the env's constructor."""
+              env_kwargs: dict[str, Any] | None = None, frame_stack: int = 1, agent: AgentSpec | None = None,
+              recorded: bool = False) -> Any:
+    """The vectorised training env (not yet normalised); ``env_kwargs`` go to the env's constructor.
+    ``recorded``: the wind files as recorded, in turn (:func:`agents.envs.make_validation_env`), not randomised."""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
@@ -131,12 +76,14 @@ def make_envs(n_envs: int, seed: int, winds: str, monitor_dir: Path | None, vec:
         if monitor_dir is not None:
             monitor_dir.mkdir(parents=True, exist_ok=True)
         return make_native_train_env(n_envs, seed, agent or AgentSpec(), winds,
-                                     None if monitor_dir is None else str(monitor_dir), **(env_kwargs or {}))
+                                     None if monitor_dir is None else str(monitor_dir), recorded,
+                                     **(env_kwargs or {}))
     subproc = vec == "subproc" or (vec == "auto" and n_envs > 1)
     kwargs = {"start_method": "fork"} if subproc else None
     spec = (agent or AgentSpec()).as_dict()
+    maker = "make_validation_env" if recorded else "make_train_env"
     venv = make_vec_env(agent_env, n_envs=n_envs, seed=seed,
-                        env_kwargs={"maker": "make_train_env", "agent": spec, "winds": winds, **(env_kwargs or {})},
+                        env_kwargs={"maker": maker, "agent": spec, "winds": winds, **(env_kwargs or {})},
                         monitor_dir=str(monitor_dir) if monitor_dir else None,
                         vec_env_cls=SubprocVecEnv if subproc else DummyVecEnv, vec_env_kwargs=kwargs)
     return stacked(venv, frame_stack)
@@ -247,12 +194,13 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
           checkpoint_every: int = 50_000, eval_every: int = 50_000, winds: str | None = None,
           vec: str = "auto", reward_weights: dict[str, float] | None = None, frame_stack: int = 1,
           agent: AgentSpec | None = None, log_std_init: float | None = None, n_steps: int | None = None,
-          batch_size: int | None = None, overrides: dict[str, Any] | None = None) -> Any:
+          batch_size: int | None = None, overrides: dict[str, Any] | None = None, recorded: bool = False) -> Any:
     """Train (or resume) and save; returns the model. See the module docstring.
 
     ``reward_weights`` override the env's reward weights (``turbenv.envs.reward.RewardWeights``) in training
     and validation; ``agent`` sets the residual base, the preview and the reward shaping
-    (:class:`~agents.spec.AgentSpec`). A resumed run keeps those and the ``frame_stack`` it was started with.
+    (:class:`~agents.spec.AgentSpec`); ``recorded`` trains on the wind files as recorded. A resumed run keeps
+    those and the ``frame_stack`` it was started with.
     """
     import torch
 
@@ -273,18 +221,20 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
     if resume_from is not None:
         reward_weights = run.get("reward_weights") or None
         frame_stack = int(run.get("frame_stack", 1))
+        recorded = run.get("train_winds") == "recorded"
         agent = AgentSpec.from_dict(run.get("agent"))
     agent = agent or AgentSpec()
     env_kwargs = {"reward_weights": reward_weights} if reward_weights else {}
     first = 0 if resume_from is None else resume_from[1]
     venv = make_envs(n_envs, seed + first, winds, out / "monitor" / f"from_{first}", vec, env_kwargs, frame_stack,
-                     agent)
+                     agent, recorded)
     hp = hyperparameters(algo, log_std_init, n_steps, batch_size, overrides)
     model = build_model(algo, venv, seed, out, resume_from, hp)
     log_dir = configure_logger(model, out)
     start = int(model.num_timesteps)
     run.update({"algo": algo, "steps": steps, "seed": seed, "n_envs": n_envs, "vec": vec, "winds": winds,
                 "reward_weights": reward_weights or {}, "frame_stack": frame_stack, "agent": agent.as_dict(),
+                "train_winds": "recorded" if recorded else "randomized",
                 "hyperparameters": run.get("hyperparameters", hp) if resume_from else hp,
                 "checkpoint_every": checkpoint_every,
                 "eval_every": eval_every})
@@ -317,6 +267,8 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
 @click.option("--checkpoint-every", type=int, default=50_000, show_default=True, help="Steps between checkpoints.")
 @click.option("--eval-every", type=int, default=50_000, show_default=True, help="Steps between validations.")
 @click.option("--winds", default=None, help="Training wind files (default data/winds/train).")
+@click.option("--train-winds", type=click.Choice(["randomized", "recorded"]), default="randomized", show_default=True,
+              help="Training episodes: drawn with turbulence and gusts, or each wind file in turn as recorded.")
 @click.option("--vec", type=click.Choice(["auto", "dummy", "subproc", "native"]), default="auto", show_default=True,
               help="VecEnv class (auto: SubprocVecEnv for more than one env; native: the batched env, "
                    "agents.vec_train).")
@@ -362,7 +314,7 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
          residual: str | None, residual_scale: float, preview_s: float, preview_points: int, peak_weight: float,
          band_weight: float, band_ft: float, controls: str, residual_channels: str | None,
          base_difference: bool, log_std_init: float | None, n_steps: int | None, batch_size: int | None,
-         load_weight: float, load_power: float, load_ref_g: float, hp_items: tuple[str, ...]) -> None:
+         load_weight: float, load_power: float, load_ref_g: float, hp_items: tuple[str, ...], train_winds: str) -> None:
     """Train a stable-baselines3 agent on the plunge env (see the module docstring for what is written)."""
     weights = {}
     for item in reward_weight:
@@ -392,7 +344,7 @@ def main(algo: str, steps: int, seed: int, out: str, n_envs: int, resume: bool, 
     t0 = time.perf_counter()
     model = train(algo, steps, seed, Path(out), n_envs, resume, checkpoint_every, eval_every, winds, vec,
                   weights or None, frame_stack, agent, log_std_init=log_std_init, n_steps=n_steps,
-                  batch_size=batch_size, overrides=parse_overrides(algo, hp_items))
+                  batch_size=batch_size, overrides=parse_overrides(algo, hp_items), recorded=train_winds == "recorded")
     click.echo(f"{algo}: {model.num_timesteps} steps in {Path(out)} ({time.perf_counter() - t0:.0f} s wall)")
 
 

@@ -74,9 +74,13 @@ class TrainingVector(VectorWrapper):
         The agent's setup (residual base and scale, shaping, base difference).
     shadow
         With ``spec.base_difference``: a second batched env built as ``env``, flown by the base alone.
+    recorded
+        Fly the env's wind files as recorded, each env in turn from file 0 (:class:`agents.envs.CycleWindFiles`,
+        ``env`` built with ``randomize=False``), instead of drawing turbulence and gusts at every reset.
     """
 
-    def __init__(self, env: VectorEnv, spec: AgentSpec, shadow: VectorEnv | None = None) -> None:
+    def __init__(self, env: VectorEnv, spec: AgentSpec, shadow: VectorEnv | None = None,
+                 recorded: bool = False) -> None:
         super().__init__(env)
         if spec.base_difference and (shadow is None or spec.residual is None):
             raise ValueError("base_difference needs a residual base and a shadow env")
@@ -97,6 +101,8 @@ class TrainingVector(VectorWrapper):
             self.single_action_space = gym.spaces.Box(-1.0, 1.0, (self.index.size,), np.float32)
             self.action_space = gym.vector.utils.batch_space(self.single_action_space, n)
         self._rngs = [np.random.default_rng() for _ in range(n)]
+        self._files = len(single.records) if recorded else 0
+        self._episodes = np.zeros(n, dtype=np.int64)  # per env: episodes started (recorded: the next file)
         self._episode_rngs = [np.random.default_rng() for _ in range(n)]
         self._obs = np.zeros((n, n_obs), dtype=np.float32)
         self._peak = np.zeros(n)
@@ -127,8 +133,11 @@ class TrainingVector(VectorWrapper):
             if env_seed is not None:
                 self._rngs[i] = np.random.default_rng([int(env_seed), OPTIONS_SEED_TAG])
             one = np.arange(n) == i
+            drawn = ({"wind_file": int(self._episodes[i] % self._files)} if self._files
+                     else draw_wind_options(self._rngs[i]))
+            self._episodes[i] += 1
             episode = {"seed": [env_seed if j == i else None for j in range(n)],
-                       "options": {**draw_wind_options(self._rngs[i]), **options, "reset_mask": one}}
+                       "options": {**drawn, **options, "reset_mask": one}}
             obs, info = self.env.reset(**episode)
             if self.shadow is not None:
                 shadow_obs, _ = self.shadow.reset(**episode)
@@ -172,9 +181,10 @@ class TrainingVector(VectorWrapper):
 
 
 def make_native_train_env(n_envs: int, seed: int, spec: AgentSpec, winds: Any = None,
-                          monitor_dir: str | None = None, **env_kwargs: Any) -> Any:
-    """The training env of :func:`agents.envs.make_train_env` for ``n_envs`` aircraft at once, as an SB3
-    ``VecEnv`` (under ``VecMonitor``), env i seeded ``seed + i``."""
+                          monitor_dir: str | None = None, recorded: bool = False, **env_kwargs: Any) -> Any:
+    """The training env of :func:`agents.envs.make_train_env` (``recorded``: of
+    :func:`agents.envs.make_validation_env`) for ``n_envs`` aircraft at once, as an SB3 ``VecEnv`` (under
+    ``VecMonitor``), env i seeded ``seed + i``."""
     from stable_baselines3.common.vec_env import VecMonitor
 
     from agents.envs import TRAIN_WINDS
@@ -182,10 +192,10 @@ def make_native_train_env(n_envs: int, seed: int, spec: AgentSpec, winds: Any = 
 
     def batch() -> VectorEnv:
         return gym.make_vec(PLANTS["native"], num_envs=n_envs, vectorization_mode="vector_entry_point",
-                            wind_files=wind_files(winds or TRAIN_WINDS), randomize=True, **spec.env_kwargs(),
+                            wind_files=wind_files(winds or TRAIN_WINDS), randomize=not recorded, **spec.env_kwargs(),
                             **env_kwargs)
 
     shadow = batch() if spec.base_difference else None
-    wrapped = sb3_vec_env(TrainingVector(batch(), spec, shadow), info_keys=())
+    wrapped = sb3_vec_env(TrainingVector(batch(), spec, shadow, recorded), info_keys=())
     wrapped.seed(seed)
     return VecMonitor(wrapped, filename=None if monitor_dir is None else f"{monitor_dir}/monitor.csv")

@@ -80,14 +80,17 @@ def test_training_on_the_batched_env_writes_a_run_that_says_so(tmp_path: Path) -
         make_native_train_env(2, 0, AgentSpec(None, 0.2, 2.0, 8, base_difference=True))
 
 
-def test_batched_base_difference_matches_the_single_env_stack() -> None:
+@pytest.mark.parametrize("recorded", [False, True], ids=["randomized", "recorded"])
+def test_batched_base_difference_matches_the_single_env_stack(recorded: bool) -> None:
+    """Also with the training winds as recorded (``--train-winds recorded``: the validation env's episodes)."""
     from dataclasses import replace
 
     spec = replace(SPEC, base_difference=True)
     n, seed, steps = 2, 5, 150
     kwargs = {"max_episode_steps": 60}
-    venv = make_native_train_env(n, seed, spec, **kwargs)
-    singles = [agent_env("make_train_env", spec.as_dict(), **kwargs) for _ in range(n)]
+    venv = make_native_train_env(n, seed, spec, recorded=recorded, **kwargs)
+    maker = "make_validation_env" if recorded else "make_train_env"
+    singles = [agent_env(maker, spec.as_dict(), **kwargs) for _ in range(n)]
     obs_v = venv.reset()
     for i, env in enumerate(singles):
         np.testing.assert_allclose(obs_v[i], env.reset(seed=seed + i)[0], atol=1e-6)
