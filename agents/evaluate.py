@@ -40,8 +40,9 @@ from agents.metrics import Episode, episode_metrics, run_episode
 from agents.policy import Policy
 
 CLASSICAL = ("pid", "lqr", "lqr-preview", "lqr-throttle", "lqr-preview-throttle")
-ANALYSIS = ("lqr-preview-mpc",)
-"""Model-based controllers flown for the headroom study, not counted as the summary's best classical baseline."""
+ANALYSIS = ("lqr-preview-mpc", "lqr-preview-searched")
+"""Controllers flown for the headroom study (a model-based peak MPC, the gain search's law), not counted as the
+summary's best classical baseline."""
 ALTITUDE_BAND_FT = 150.0
 SUMMARY_COLUMNS = ("peak_dnz_g", "rms_dnz_g", "altitude_loss_ft", "peak_alt_dev_ft", "peak_pitch_dev_deg",
                    "peak_bank_deg", "rms_elevator_rate_dps", "comfort_awk_mps2")
@@ -86,6 +87,10 @@ def policy_factory(spec: str) -> tuple[str, PolicyBuilder]:
         from agents.preview_mpc import PreviewMPCPolicy
 
         return spec, PolicyBuilder(PreviewMPCPolicy.from_env, {**PREVIEW_KWARGS, "controls": THROTTLE_CONTROLS})
+    if spec == "lqr-preview-searched":
+        from agents.searched import SearchedGainsPolicy
+
+        return spec, PolicyBuilder(SearchedGainsPolicy.from_env, {**PREVIEW_KWARGS, "controls": THROTTLE_CONTROLS})
     path = Path(spec)
     if path.suffix == ".zip" or path.is_file():
         label = f"{path.parent.name}/{path.stem}" if path.parent.name else path.stem

@@ -46,9 +46,17 @@ def _pid(env: Any) -> Policy:
     return PIDDamper.from_env(env)
 
 
-BASES: dict[str, Callable[[Any], Policy]] = {"lqr": _lqr, "lqr-preview": _lqr_preview, "pid": _pid}
+def _lqr_preview_searched(env: Any) -> Policy:
+    from agents.searched import SearchedGainsPolicy
+
+    return SearchedGainsPolicy.from_env(env)
+
+
+BASES: dict[str, Callable[[Any], Policy]] = {"lqr": _lqr, "lqr-preview": _lqr_preview, "pid": _pid,
+                                             "lqr-preview-searched": _lqr_preview_searched}
 """Baseline name -> env -> the tuned baseline (``agents/gains.json``) for that env (``lqr-preview`` needs an
-env with a wind preview)."""
+env with a wind preview; ``lqr-preview-searched``, :mod:`agents.searched`, the gain search's env: the 2 s /
+8-point preview, elevator and throttle)."""
 
 
 def base_policy(name: str, env: Any) -> Policy:

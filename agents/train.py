@@ -276,7 +276,7 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
               help="Override one of the env's reward weights (nz, altitude, pitch, roll, control, control_rate).")
 @click.option("--frame-stack", type=click.IntRange(min=1), default=1, show_default=True,
               help="Observations the policy sees (VecFrameStack).")
-@click.option("--residual", type=click.Choice(["lqr", "lqr-preview", "pid"]), default=None,
+@click.option("--residual", type=click.Choice(["lqr", "lqr-preview", "pid", "lqr-preview-searched"]), default=None,
               help="Learn a correction to this tuned baseline's action (agents.residual).")
 @click.option("--residual-scale", type=click.FloatRange(min=0.0, min_open=True), default=0.3, show_default=True,
               help="Largest correction, action units.")
