@@ -158,10 +158,10 @@ def build_model(algo: str, venv: Any, seed: int, out: Path, resume_from: tuple[P
     from stable_baselines3.common.vec_env import VecNormalize
 
     cls = getattr(sb3, algo.upper())
-    if resume_from is None:
-        env = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=10.0,
-                           gamma=HYPERPARAMETERS[algo]["gamma"])
-        return cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **(hp or HYPERPARAMETERS[algo]))
+    hp = hp or HYPERPARAMETERS[algo]
+    if resume_from is None:  # the reward normalisation discounts as the algorithm does (an --hp gamma too)
+        env = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=10.0, gamma=hp["gamma"])
+        return cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **hp)
     path, steps = resume_from
     stats = path.with_name(f"{CHECKPOINT_PREFIX}_vecnormalize_{steps}_steps.pkl")
     env = VecNormalize.load(str(stats), venv)

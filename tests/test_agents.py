@@ -221,7 +221,8 @@ def test_hp_overrides_build_a_linear_actor_with_state_dependent_exploration(tmp_
                                                                            short_wind: Path) -> None:
     import click
 
-    items = ("use_sde=true", "sde_sample_freq=-1", 'policy_kwargs={"net_arch": {"pi": [], "vf": [16]}}')
+    items = ("use_sde=true", "sde_sample_freq=-1", 'policy_kwargs={"net_arch": {"pi": [], "vf": [16]}}',
+             "gamma=0.95")
     overrides = parse_overrides("ppo", items)
     hp = hyperparameters("ppo", overrides=overrides)
     assert hp["use_sde"] is True and hp["sde_sample_freq"] == -1
@@ -235,6 +236,7 @@ def test_hp_overrides_build_a_linear_actor_with_state_dependent_exploration(tmp_
     model = train("ppo", 512, seed=3, out=tmp_path, n_envs=1, checkpoint_every=10**9, eval_every=10**9,
                   n_steps=256, batch_size=64, overrides=overrides)
     assert model.policy.use_sde and model.policy.action_net.in_features == model.observation_space.shape[0]
+    assert model.gamma == 0.95 and model.get_vec_normalize_env().gamma == 0.95  # the reward normalisation's too
     assert json.loads((tmp_path / "run.json").read_text())["hyperparameters"]["use_sde"] is True
     policy = SB3Policy.load(tmp_path / "final.zip")
     env = make_eval_env(short_wind)
