@@ -6,7 +6,7 @@
 Stick-fixed, the PID damper, the LQR (tuned gains of ``agents/gains.json``), the LQR with the optimal
 feedforward of a 2 s wind preview (``lqr-preview``) and that design with the throttle as a second input
 (``lqr-preview-throttle``, the best classical baseline; these two see the wind ahead), plus each ``--model``
-(e.g. ``agents/models/ppo_r4_s01/best.zip``): the evaluation of ``python -m agents.evaluate`` on one wind.
+(e.g. ``agents/models/ppo_r15_mc/best.zip``, "the" PPO): the evaluation of ``python -m agents.evaluate`` on one wind.
 Writes ``results.csv``, ``summary.csv``, ``results.md`` and ``figures/native_<wind>.png``.
 """
 
