@@ -38,6 +38,7 @@ import click
 
 from agents.checkpoints import CHECKPOINT_PREFIX, latest_checkpoint
 from agents.hyperparameters import ALGOS, HYPERPARAMETERS, hyperparameters, parse_overrides
+from agents.residual import BASES
 from agents.spec import AgentSpec
 
 # before torch (imported in train()) starts its OpenMP runtime: spinning worker threads steal the envs' core
@@ -276,7 +277,7 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
               help="Override one of the env's reward weights (nz, altitude, pitch, roll, control, control_rate).")
 @click.option("--frame-stack", type=click.IntRange(min=1), default=1, show_default=True,
               help="Observations the policy sees (VecFrameStack).")
-@click.option("--residual", type=click.Choice(["lqr", "lqr-preview", "pid", "lqr-preview-searched"]), default=None,
+@click.option("--residual", type=click.Choice(list(BASES)), default=None,
               help="Learn a correction to this tuned baseline's action (agents.residual).")
 @click.option("--residual-scale", type=click.FloatRange(min=0.0, min_open=True), default=0.3, show_default=True,
               help="Largest correction, action units.")
