@@ -38,6 +38,22 @@ ALL_INPUTS: tuple[str, ...] = tuple(dict.fromkeys(LONGITUDINAL_INPUTS + LATERAL_
 #: unsteady inputs whose effect is frozen out of a model when the data cannot separate it from the others
 FREEZABLE: tuple[str, ...] = ("alpha_dot", "k1", "beta_dot", "k2")
 VIF_LIMIT = 10.0
+DRIFT_PERIOD_S = 600.0
+
+
+def drift_basis(time_s: np.ndarray, period_s: float = DRIFT_PERIOD_S) -> np.ndarray:
+    """Legendre polynomials of time, degree 1 to ``ceil(span / period_s)``: a slow drift over the record.
+
+    The pitching moment about the c.g. drifts as the c.g. moves with the fuel burned (not recorded), and the
+    trim elevator drifts with it; a model free to explain the drift by the elevator would take the trim's
+    slow change for control power. One degree per ``period_s`` of record (a linear trend for a record of
+    up to 10 min) leaves the derivatives to the motion the turbulence and the controls excite.
+    """
+    t = np.asarray(time_s, dtype=float)
+    span = float(t.max() - t.min())
+    degree = max(1, math.ceil(span / period_s))
+    x = 2.0 * (t - t.min()) / span - 1.0 if span > 0 else np.zeros_like(t)
+    return np.polynomial.legendre.legvander(x, degree)[:, 1:]
 
 
 def variance_inflation(X: np.ndarray) -> np.ndarray:
@@ -95,6 +111,7 @@ class FuzzyAerodynamics:
         holdout: bool = True,
         reference: pd.DataFrame | Mapping[str, pd.DataFrame] | None = None,
         instruments: pd.DataFrame | Mapping[str, pd.DataFrame] | None = None,
+        drifting: tuple[str, ...] = (),
     ) -> FuzzyAerodynamics:
         """Fit the six models on ``frame`` (columns :data:`ALL_INPUTS` and the coefficients), rows ``rows``.
 
@@ -110,7 +127,8 @@ class FuzzyAerodynamics:
         ``instruments`` (rows and columns as ``frame``, noisy inputs replaced by independent measurements of
         them) fits every model by instrumental variables (:mod:`turbenv.aero.ridge`). Each of ``frame``,
         ``reference`` and ``instruments`` may instead map every coefficient name to its own frame (models
-        identified on different rows or with differently filtered data).
+        identified on different rows or with differently filtered data). ``drifting``: the coefficients whose
+        data carry a slow drift the model must not explain (:func:`drift_basis` of the frame's ``time_s``).
         """
 
         def own(x: Any, coef: str) -> Any:
@@ -131,10 +149,12 @@ class FuzzyAerodynamics:
                         Z[:, k] = 0.0
                     frozen.setdefault(coef, {})[name] = round(float(min(vif[k], 1e12)), 1)
             ref = reference_c[coef].to_numpy() if reference_c is not None and coef in reference_c else None
+            drift = drift_basis(data["time_s"].to_numpy()) if coef in drifting else None
             ho = (blocked_holdout(X, y, lambda names=names: _factory(names, n_alpha_mf, membership),
-                                  holdout_fraction=holdout_fraction, reference=ref, instruments=Z) if holdout
+                                  holdout_fraction=holdout_fraction, reference=ref, instruments=Z, nuisance=drift)
+                  if holdout
                   else dict.fromkeys(("r2_test", "r_test", "r2_test_reference", "r2_test_target_reference"), np.nan))
-            model = _factory(names, n_alpha_mf, membership).fit(X, y, instruments=Z)
+            model = _factory(names, n_alpha_mf, membership).fit(X, y, instruments=Z, nuisance=drift)
             scores[coef] = {"r2_train": float(model.r2(X, y)), "r2_test": float(ho["r2_test"]),
                             "r2_test_reference": float(ho["r2_test_reference"]),
                             "r2_test_target_reference": float(ho["r2_test_target_reference"]),
@@ -144,6 +164,7 @@ class FuzzyAerodynamics:
         meta = dict(metadata or {})
         meta["scores"] = scores
         meta["frozen_inputs"] = frozen
+        meta["drift_removed"] = [c for c in COEFFICIENTS if c in drifting]
         meta["inputs"] = {k: list(v) for k, v in COEFFICIENTS.items()}
         return cls(models, meta)
 

@@ -30,7 +30,7 @@ from turbenv.aero.membership import (
     grid_centres,
     pack_centres,
 )
-from turbenv.aero.ridge import DEFAULT_RIDGE_GRID, fit_ridge
+from turbenv.aero.ridge import DEFAULT_RIDGE_GRID, fit_ridge, nuisance_columns
 
 DEFAULT_PREMISE_MFS = 7
 """Membership functions on the first input when no premise is given."""
@@ -212,7 +212,8 @@ class FuzzyModel:
         return arr
 
     # ------------------------------------------------------------------------------------------- fit
-    def fit(self, X: ArrayLike, y: Any, sample_weight: Any = None, instruments: ArrayLike | None = None) -> FuzzyModel:
+    def fit(self, X: ArrayLike, y: Any, sample_weight: Any = None, instruments: ArrayLike | None = None,
+            nuisance: Any = None) -> FuzzyModel:
         """Fit the model to the rows of ``X`` (in time order: the cross-validation blocks are contiguous).
 
         Parameters
@@ -226,6 +227,11 @@ class FuzzyModel:
         instruments
             Optional ``(n, d)``, as ``X`` with noisy inputs replaced by independent measurements of them: the
             coefficients are then fitted by instrumental variables (:mod:`turbenv.aero.ridge`).
+        nuisance
+            Optional ``(n,)`` or ``(n, k)`` columns of a drift that ``y`` carries and the model must not explain
+            (e.g. functions of time, for a moment coefficient's offset that moves with the unrecorded c.g.):
+            fitted together with the rules and left out of the model, whose constant is then the drift's mean
+            over the rows (:func:`turbenv.aero.ridge.fit_ridge`).
 
         Returns
         -------
@@ -268,7 +274,7 @@ class FuzzyModel:
                 raise ValueError(f"fit: instruments must have the shape of X {X.shape}, got {Z.shape}")
             inst = features(Z, *self._args[:-1])
         theta, self.ridge_, self.cv_mse_ = fit_ridge(z1, phi, y, w, self.ridge, self.cv_folds, self.ridge_grid,
-                                                     inst)
+                                                     inst, None if nuisance is None else nuisance_columns(nuisance, n))
         self._set_state(mean, scale, centres, rules, theta)
         self.n_samples_ = int(np.count_nonzero(w))
         return self

@@ -26,11 +26,19 @@ normal acceleration, which needs no vane) -- the normal equations are taken with
 left: ``D_Z' W D theta = D_Z' W y`` (Söderström & Stoica's instrumental-variable method). The instrument's scale
 does not matter, only its correlation with the input. The equations are no longer symmetric: each ridge of the
 path is one dense solve of the (global, departures) system instead of the eigendecomposition.
+
+**A drift left out.** A target may carry a slow drift that no input explains but that some input shares (the
+pitching moment about a c.g. that moves with the fuel burned, and the trim elevator that follows it). Given
+*nuisance* columns ``N`` (e.g. low-order polynomials of time) the drift is fitted together with the rules and
+left out of the model: by Frisch-Waugh-Lovell, the same coefficients come from regressing ``M y`` on ``M D``,
+``M = I - N (N'WN)^+ N'W`` the weighted projection away from ``N``. ``N`` is centred first, so that ``M`` keeps
+constants and the model's constant is the drift's mean over the rows.
 """
 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -69,18 +77,39 @@ class NormalEquations:
 
 def normal_equations(z1: np.ndarray, phi: np.ndarray, y: np.ndarray, w: np.ndarray) -> NormalEquations:
     """Accumulate the weighted normal equations of the rows given."""
-    root = np.sqrt(w)
-    design = design_rows(z1, phi) * root[:, None]
-    return NormalEquations(design.T @ design, design.T @ (root * y), float(w.sum()))
+    return design_equations(design_rows(z1, phi), None, y, w)
 
 
-def cross_equations(
-    z1: np.ndarray, phi: np.ndarray, zi1: np.ndarray, phii: np.ndarray, y: np.ndarray, w: np.ndarray
-) -> NormalEquations:
-    """Instrumental-variable normal equations ``D_Z'WD``, ``D_Z'Wy`` (``zi1``, ``phii``: the instruments' rows)."""
-    design = design_rows(z1, phi)
-    inst = design_rows(zi1, phii) * w[:, None]
-    return NormalEquations(inst.T @ design, inst.T @ y, float(w.sum()))
+def design_equations(design: np.ndarray, inst: np.ndarray | None, y: np.ndarray, w: np.ndarray) -> NormalEquations:
+    """``D'WD``, ``D'Wy`` of a design's rows; with an instrument design ``D_Z`` (rows as ``D``), the
+    instrumental-variable equations ``D_Z'WD``, ``D_Z'Wy``."""
+    left = (design if inst is None else inst) * w[:, None]
+    return NormalEquations(left.T @ design, left.T @ y, float(w.sum()))
+
+
+def nuisance_columns(nuisance: object, n: int) -> np.ndarray:
+    """``nuisance`` as an ``(n, k)`` float array; ValueError naming the defect (shape, first non-finite row)."""
+    arr = np.asarray(nuisance, dtype=np.float64)
+    arr = arr.reshape(-1, 1) if arr.ndim == 1 else arr
+    if arr.ndim != 2 or arr.shape[0] != n:
+        raise ValueError(f"fit: nuisance must have one row per sample ({n}), got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        row = int(np.argwhere(~np.isfinite(arr))[0][0])
+        raise ValueError(f"fit: nuisance has a NaN or infinite value at row {row}")
+    return arr
+
+
+def drift_projector(nuisance: np.ndarray, w: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+    """``a -> M a`` with ``M = I - N (N'WN)^+ N'W``: removes from columns the part that the (weighted-centred)
+    nuisance columns ``N`` explain, leaving constants unchanged (Frisch-Waugh-Lovell, module docstring)."""
+    n_c = nuisance - (w @ nuisance) / w.sum()
+    left = n_c * w[:, None]
+    inv = np.linalg.pinv(n_c.T @ left)
+
+    def project(a: np.ndarray) -> np.ndarray:
+        return a - n_c @ (inv @ (left.T @ a))
+
+    return project
 
 
 def ridge_path_iv(eq: NormalEquations, n_rules: int, ridges: np.ndarray) -> np.ndarray:
@@ -152,6 +181,7 @@ def fit_ridge(
     folds: int,
     ridges: np.ndarray = DEFAULT_RIDGE_GRID,
     instruments: tuple[np.ndarray, np.ndarray] | None = None,
+    nuisance: np.ndarray | None = None,
 ) -> tuple[np.ndarray, float, np.ndarray | None]:
     """Fit the rule coefficients, choosing the ridge by time-blocked cross-validation unless it is given.
 
@@ -159,7 +189,8 @@ def fit_ridge(
     Each block's normal equations are accumulated once; fold ``k`` trains on the total less block ``k``
     and is scored on block ``k`` for every ridge at once. ``instruments`` = ``(zi1, phii)``, the instruments'
     rows as ``z1``, ``phi``, fits by instrumental variables (module docstring); the folds still score the
-    prediction of ``y`` from ``z1``, ``phi``.
+    prediction of ``y`` from ``z1``, ``phi``. ``nuisance`` ``(n, k)``: a drift fitted with the model and left
+    out of it (module docstring).
 
     Returns
     -------
@@ -171,20 +202,23 @@ def fit_ridge(
         The cross-validated weighted mean squared error per grid ridge, or None if ``ridge`` was given.
     """
     n_rules = phi.shape[1]
-    root = np.sqrt(w)
-    if instruments is None:
+    design = design_rows(z1, phi)
+    inst_z1, inst = (None, None) if instruments is None else (instruments[0], design_rows(*instruments))
+    if nuisance is not None:
+        project = drift_projector(nuisance_columns(nuisance, len(y)), w)
+        z1, y, design = project(z1), project(y), project(design)
+        if inst is not None:
+            inst_z1, inst = project(inst_z1), project(inst)
+    if inst_z1 is None:
+        root = np.sqrt(w)
         base = np.linalg.lstsq(z1 * root[:, None], y * root, rcond=None)[0]
     else:
-        zi1, phii = instruments
-        base = np.linalg.lstsq((zi1 * w[:, None]).T @ z1, (zi1 * w[:, None]).T @ y, rcond=None)[0]
+        left = inst_z1 * w[:, None]
+        base = np.linalg.lstsq(left.T @ z1, left.T @ y, rcond=None)[0]
     y = y - z1 @ base  # fit the departure from the global linear model (see the module docstring)
     blocks = contiguous_blocks(len(y), 1 if ridge is not None else folds)
-    if instruments is None:
-        parts = [normal_equations(z1[a:b], phi[a:b], y[a:b], w[a:b]) for a, b in blocks]
-        path = ridge_path
-    else:
-        parts = [cross_equations(z1[a:b], phi[a:b], zi1[a:b], phii[a:b], y[a:b], w[a:b]) for a, b in blocks]
-        path = ridge_path_iv
+    parts = [design_equations(design[a:b], None if inst is None else inst[a:b], y[a:b], w[a:b]) for a, b in blocks]
+    path = ridge_path if inst is None else ridge_path_iv
     total = sum(parts[1:], parts[0])
     cv_mse = None
     if ridge is None:
@@ -194,7 +228,7 @@ def fit_ridge(
             if train.weight <= 0.0:
                 raise ValueError("a cross-validation fold has no training weight; use fewer folds")
             theta = path(train, n_rules, ridges).reshape(-1, len(ridges))
-            resid = y[a:b, None] - design_rows(z1[a:b], phi[a:b]) @ theta
+            resid = y[a:b, None] - design[a:b] @ theta
             sse += w[a:b] @ resid**2
         cv_mse = sse / total.weight
         ridge = float(ridges[int(np.argmin(cv_mse))])
