@@ -25,10 +25,15 @@ standard deviation below 0.1°, the recorder's noise and 13-bit steps).
   reliability bound), i.e. the record itself says its derivatives are determined to the accuracy asked;
   ``within_20pct_identified`` is ``within_20pct`` over the identified derivatives only.
 
-``--models A320,B747,MD11,787-8`` flies instead the five flights per aircraft of ``validate_models.py`` (each at
-its own cruise condition; the derivatives are JSBSim's for that aircraft and trim).
+``q_reliability`` is the partial reliability ratio of the C_m model's pitch-rate regressor
+(:mod:`turbenv.estimate.reliability`); below 0.8 the C_m derivatives are not called identified.
 
-    python benchmarks/validate_aero.py [-o TABLE.md] [--only N] [--single-pass] [--models A320,...]
+``--models A320,B747,MD11,787-8`` flies instead the five flights per aircraft of ``validate_models.py`` (each at
+its own cruise condition; the derivatives are JSBSim's for that aircraft and trim). ``--seed-offset K`` flies the
+validation flights with their seeds plus K (other turbulence, doublets and noise in the same settings: flights
+that no choice of the identification was made on; the shipped flight is then left out).
+
+    python benchmarks/validate_aero.py [-o TABLE.md] [--only N] [--single-pass] [--models A320,...] [--seed-offset K]
 """
 
 from __future__ import annotations
@@ -79,6 +84,7 @@ def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
         s = aero.scores[coef]
         row[f"{coef}_fdr"], row[f"{coef}_jsbsim"] = s["r2_test"], s["r2_test_reference"]
     row["Cm_fdr_vs_jsbsim"] = aero.scores["Cm"]["r2_test_target_reference"]
+    row["q_reliability"] = aero.metadata["q_reliability"]
     train, _ = identification_frame(rec)
     spread = None if single_pass else derivative_jackknife(rec)  # its whole-record fit is the estimator's own
     if spread is None:
@@ -106,8 +112,10 @@ def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
     return row
 
 
-def run(only: int | None = None, single_pass: bool = False, models: list[str] | None = None) -> pd.DataFrame:
-    """One row for the shipped flight, then one per validation flight (or per flight of each of ``models``)."""
+def run(only: int | None = None, single_pass: bool = False, models: list[str] | None = None,
+        seed_offset: int = 0) -> pd.DataFrame:
+    """One row for the shipped flight, then one per validation flight (or per flight of each of ``models``; with
+    a ``seed_offset``, the validation flights' seeds plus it and no shipped flight)."""
     from turbenv.synth import fly, write_flight
 
     if models:
@@ -121,6 +129,9 @@ def run(only: int | None = None, single_pass: bool = False, models: list[str] | 
             condition = {"model": model, "altitude_ft": spec.cruise_altitude_ft, "mach": spec.cruise_mach}
             cases += [(f"{model} {name}", scenario, SEED_BASE[model] + offset, {**condition, **options})
                       for name, scenario, offset, options in FLIGHTS]
+        rows = []
+    elif seed_offset:
+        cases = [(name, scenario, seed + seed_offset, options) for name, scenario, seed, options in VALIDATION_FLIGHTS]
         rows = []
     else:
         cases = list(VALIDATION_FLIGHTS)
@@ -145,8 +156,9 @@ def main() -> None:
     parser.add_argument("--only", type=int, default=None, help="only the first N validation flights")
     parser.add_argument("--single-pass", action="store_true", help="least squares on the vane's α alone")
     parser.add_argument("--models", default=None, help="comma-separated JSBSim models (validate_models.py's flights)")
+    parser.add_argument("--seed-offset", type=int, default=0, help="fly the validation flights with seeds + K")
     args = parser.parse_args()
-    table = run(args.only, args.single_pass, args.models.split(",") if args.models else None)
+    table = run(args.only, args.single_pass, args.models.split(",") if args.models else None, args.seed_offset)
     text = markdown_table(table, digits=3)
     print(text)
     if args.output:

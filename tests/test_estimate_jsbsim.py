@@ -92,9 +92,9 @@ def test_reconstruction_against_truth(shipped) -> None:
 
 def test_quasi_steady_derivatives_match_jsbsim(shipped) -> None:
     """As the estimator identifies them (two passes, α from the normal force as the vane's instrument): measured
-    C_Lα +1 %, C_mα -3 %, C_mδe +13 % of JSBSim's; least squares on the vane alone: -10 %, -15 %, -2 % (the vane's
-    noise attenuates the α derivatives: C_Lα is -7 to -18 % on the validation flights, +-5 % with the instrument;
-    benchmarks/validate_aero.py)."""
+    C_Lα +0.6 %, C_mα -2.3 %, C_mδe +11.8 % of JSBSim's; least squares on the vane alone: -8.9 %, -11.1 %, +0.9 %
+    (the vane's noise attenuates the α derivatives: C_Lα is -7 to -18 % on the validation flights, +-5 % with the
+    instrument; benchmarks/validate_aero.py)."""
     record, aircraft, _, _ = shipped
     rec = reconstruct(record, aircraft)
     ref = json.loads((DEFAULT_FLIGHT / "meta.json").read_text())["derivatives_per_rad"]
@@ -112,21 +112,21 @@ def test_quasi_steady_derivatives_match_jsbsim(shipped) -> None:
 
 def test_held_out_models_against_jsbsim_coefficients(shipped) -> None:
     """Held-out (time-blocked) R² of the fitted models against JSBSim's own coefficients treated alike: C_m
-    0.942 where the FDR-derived C_m it was fitted to is itself at 0.19 against JSBSim (the 4 Hz pitch
-    differentiated twice); benchmarks/validate_aero.py has every validation flight."""
+    0.955 where the FDR-derived C_m it was fitted to is itself at 0.78 against JSBSim (the 4 Hz pitch
+    differentiated twice, in the 0.7 Hz band); benchmarks/validate_aero.py has every validation flight."""
     record, aircraft, truth, _ = shipped
     rec = reconstruct(record, aircraft)
     aero = fit_two_pass(rec, reference=truth_coefficients(truth, rec.t, aircraft))
     s = aero.scores
-    assert s["CZ"]["r2_test_reference"] >= 0.95, s["CZ"]  # measured 0.979 (0.984 against the FDR's C_Z)
-    assert s["Cm"]["r2_test_reference"] >= 0.9, s["Cm"]  # measured 0.942 (0.546 against the FDR's C_m)
+    assert s["CZ"]["r2_test_reference"] >= 0.95, s["CZ"]  # measured 0.984 (0.989 against the FDR's C_Z)
+    assert s["Cm"]["r2_test_reference"] >= 0.9, s["Cm"]  # measured 0.955 (0.791 against the FDR's C_m)
     assert s["Cm"]["r2_test"] < s["Cm"]["r2_test_reference"]
 
 
 def test_slow_vane_second_pass_fits_on_the_fused_alpha(tmp_path: Path) -> None:
-    """A 1 Hz vane: the first pass has only the vane's 160 instants (C_m against JSBSim 0.68, C_mα -42 %,
-    C_mδe -36 %); the second keeps C_Z there and fits the others on the 8 Hz clock with the fused α (measured C_m
-    0.948, derivatives +0.4 / -15.6 / -3.3 % of JSBSim's)."""
+    """A 1 Hz vane: the first pass has only the vane's 160 instants (C_m against JSBSim 0.67, C_mα -42 %,
+    C_mδe -35 %); the second keeps C_Z there and fits the others on the 8 Hz clock with the fused α (measured C_m
+    0.978, derivatives +0.4 / -15.5 / -4.2 % of JSBSim's)."""
     from turbenv.synth import fly, write_flight
 
     with warnings.catch_warnings():
@@ -171,7 +171,7 @@ def test_fit_aero_cli_scores_against_the_truth(tmp_path: Path) -> None:
                                        str(DEFAULT_FLIGHT / "aircraft.json"), "-o", str(out), "--truth",
                                        str(DEFAULT_FLIGHT / "truth.csv")])
     assert result.exit_code == 0, result.output
-    assert "held-out R² 0.941 against the truth" in result.output.splitlines()[2], result.output
+    assert "held-out R² 0.955 against the truth" in result.output.splitlines()[2], result.output
     assert out.exists()
 
 

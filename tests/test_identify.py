@@ -10,6 +10,7 @@ from kinematic_flight import write_flight
 
 from turbenv.aircraft import load_aircraft
 from turbenv.estimate.identify import (
+    IDENTIFICATION_CUTOFF_HZ,
     fit_aerodynamics,
     identification_frame,
     instrument_frame,
@@ -33,7 +34,7 @@ def rec(tmp_path_factory: pytest.TempPathFactory):
 def test_treatment_filters_alike_and_drops_the_edges(rec) -> None:
     vane = rec.record["aoa"]
     how = treatment(rec)
-    assert how.cutoff_hz == pytest.approx(min(1.0, 0.4 * vane.rate_hz))
+    assert how.cutoff_hz == pytest.approx(min(IDENTIFICATION_CUTOFF_HZ, 0.4 * vane.rate_hz))
     t = rec.t[how.rows]
     assert t[0] >= rec.t[0] + 2.0 and t[-1] <= rec.t[-1] - 2.0
     train, _ = identification_frame(rec)
@@ -50,7 +51,8 @@ def test_own_alpha_is_the_models_alpha(rec) -> None:
     alpha = rec.frame["alpha"].to_numpy() + 0.01
     train, how = identification_frame(rec, alpha, own_alpha=True)
     rate = 1.0 / float(rec.t[1] - rec.t[0])
-    np.testing.assert_allclose(train["alpha"].to_numpy(), low_pass(alpha, rate, 1.0)[treatment(rec, True).rows])
+    np.testing.assert_allclose(train["alpha"].to_numpy(),
+                               low_pass(alpha, rate, IDENTIFICATION_CUTOFF_HZ)[treatment(rec, True).rows])
     assert "fused α" in how
 
 

@@ -11,7 +11,13 @@ import pytest
 from click.testing import CliRunner
 
 from turbenv.aircraft import load_aircraft
-from turbenv.estimate.jackknife import DerivativeSpread, block_edges, derivative_jackknife
+from turbenv.estimate.jackknife import (
+    PITCH_DERIVATIVES,
+    TOLERANCE,
+    DerivativeSpread,
+    block_edges,
+    derivative_jackknife,
+)
 from turbenv.estimate.reconstruct import reconstruct
 from turbenv.fdr import read_fdr
 from turbenv.paths import DEFAULT_FLIGHT
@@ -49,12 +55,19 @@ def shipped():
     return reconstruct(read_fdr(DEFAULT_FLIGHT / "fdr.csv"), load_aircraft(DEFAULT_FLIGHT / "aircraft.json"))
 
 
-def test_the_shipped_flight_identifies_its_derivatives(shipped) -> None:
+def test_the_shipped_flight_identifies_its_lift_slope_and_says_why_not_its_moment_derivatives(shipped) -> None:
+    """Every block of the shipped record agrees on all three (se < 10 %), but its q is the 4 Hz pitch attitude
+    differentiated, much of what the other regressors leave of it is noise, and the C_m derivatives are not
+    called identified for that reason alone."""
     spread = derivative_jackknife(shipped)
     assert set(spread) == {"CL_alpha", "Cm_alpha", "Cm_elev"}
     for name, d in spread.items():
         assert len(d.blocks) == 5
-        assert d.identified() and d.relative_se < 0.1, (name, d)
+        assert d.relative_se < 0.1, (name, d)
+    assert spread["CL_alpha"].identified() and spread["CL_alpha"].reliability == 1.0
+    for name in PITCH_DERIVATIVES:
+        assert spread[name].reliability < 1.0 - TOLERANCE
+        assert spread[name].doubts() == [f"its regressors' reliability {spread[name].reliability:.2f} < 0.80"]
 
 
 def test_a_frozen_elevator_is_reported_as_not_identifying_cm_de(tmp_path: Path) -> None:
@@ -72,14 +85,14 @@ def test_a_frozen_elevator_is_reported_as_not_identifying_cm_de(tmp_path: Path) 
                                        "--quasi-steady", "--jackknife"])
     assert result.exit_code == 0, result.output
     lines = {line.split(":")[0].strip(): line for line in result.output.splitlines() if "jackknife se" in line}
-    assert "NOT identified" in lines["Cm_elev"], result.output
+    assert "NOT identified" in lines["Cm_elev"] and "2 se = " in lines["Cm_elev"], result.output  # the spread
     assert "NOT identified" not in lines["CL_alpha"], result.output  # the lift slope needs no elevator
 
 
 def test_alpha_derivatives_fitted_without_the_instrument_are_not_identified(tmp_path: Path) -> None:
     """The shipped record with 0.2 g of noise added to n_z: its C_Z model carries too little of α to be inverted
     (training R² < 0.8), α is fitted by least squares on the vane, and the α derivatives are flagged by their
-    reliability bound (the C_Z R²), while C_mδe, which has no such bound, keeps its spread test."""
+    reliability bound (the C_Z R²), while C_mδe's bound is the pitch rate's alone."""
     from turbenv.estimate.identify import MIN_FUSION_R2
 
     frame = pd.read_csv(DEFAULT_FLIGHT / "fdr.csv")
@@ -90,5 +103,8 @@ def test_alpha_derivatives_fitted_without_the_instrument_are_not_identified(tmp_
     spread = derivative_jackknife(rec)
     for name in ("CL_alpha", "Cm_alpha"):
         assert spread[name].reliability < MIN_FUSION_R2 and not spread[name].identified(), (name, spread[name])
-    assert spread["Cm_elev"].reliability == 1.0
+    from turbenv.estimate.identify import fit_aerodynamics
+
+    q_reliability = fit_aerodynamics(rec, quasi_steady=True, holdout=False).metadata["q_reliability"]
+    assert spread["Cm_elev"].reliability == pytest.approx(q_reliability)  # the pitch rate's, not the C_Z R²
 

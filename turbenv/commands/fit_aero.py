@@ -50,8 +50,11 @@ def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, output: str, plo
     if jackknife:
         from turbenv.estimate.jackknife import N_BLOCKS, derivative_jackknife
 
+        click.echo(f"pitch rate: partial reliability {aero.metadata['q_reliability']:.2f} in the C_m model"
+                   + ("" if "q" in rec.record.channels else " (no q_dps channel: the pitch attitude differentiated)"))
         for name, d in derivative_jackknife(rec, n_alpha_mf=n_alpha_mf).items():
-            verdict = "identified" if d.identified() else "NOT identified by this record"
+            doubts = d.doubts()
+            verdict = "identified" if not doubts else f"NOT identified by this record ({'; '.join(doubts)})"
             click.echo(f"{name:>8}: {d.value:+.4f} /rad, jackknife se {d.se:.4f} ({100 * d.relative_se:.1f} %, "
                        f"{N_BLOCKS} time blocks): {verdict}")
     if plots:

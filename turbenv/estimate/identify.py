@@ -6,14 +6,14 @@ are then filtered *alike*, so that a linear relation between them survives the f
 noise of the regressors (vane quantisation above all, whose errors-in-variables would attenuate C_Zα) is cut:
 
 * vane at ≥ 2 Hz: every base-clock row, all inputs and outputs low-passed by the same zero-phase filter at
-  ``min(1 Hz, 0.4 x vane rate)``; α is the interpolated (bias-corrected) vane;
+  ``min(0.7 Hz, 0.4 x vane rate)``; α is the interpolated (bias-corrected) vane;
 * slower vane (1 Hz): the vane's own sample instants, raw vane against simultaneous values of the rest -- a
   1 Hz vane interpolated to 8 Hz would alias the turbulence, its instants do not.
 
 On the filtered base clock the moment coefficients are the reconstruction's ``*_raw`` ones
 (:func:`~turbenv.estimate.kinematics.moment_coefficients`): the rates' rates by the derivative of an
-interpolating spline, not by central differences, which would scale the target down (by 10 % at the 1 Hz
-cutoff) against regressors that keep their gain.
+interpolating spline, not by central differences, which would scale the target down (by 10 % at 1 Hz,
+5 % at the 0.7 Hz cutoff) against regressors that keep their gain.
 
 The estimator identifies in two passes (:func:`fit_two_pass`, :func:`refit_with_fusion`). The first is the
 above, by least squares. The second takes α̇ and k₁ from the fused α (:mod:`turbenv.estimate.alpha`) and fits
@@ -21,6 +21,16 @@ by instrumental variables, α inverted from the normal force standing in for the
 is, attenuates least-squares α derivatives because the other inputs explain most of α in level flight
 (:func:`instrument_frame`). With a slow vane the second pass keeps only C_Z on the vane's instants and fits the
 other five on the 8 Hz clock with the fused α as their α (:func:`treatment` with ``own_alpha``).
+
+Two choices serve C_m. The cutoff is 0.7 Hz, not 1 Hz: without rate gyros q is the pitch attitude
+differentiated, whose noise grows in the band as the cube of the cutoff while the rigid-body pitching (short
+period near 0.25 Hz on a jet transport in cruise) is inside either band; with the recorder's noise the
+C_m derivatives moved toward JSBSim's on the validation flights and on fresh seeds, and without it they did not
+depend on the cutoff (README). And the C_m model is fitted with a slow drift of time beside it and left out of
+it (:data:`DRIFTING`, :func:`turbenv.aero.aerodynamics.drift_basis`): the moment about the c.g. drifts as the
+c.g. moves with the fuel burned, the trim elevator drifts with it, and a model made to explain the drift by
+the elevator takes the trim's change for control power (C_mδe 8-18 % low on noise-free JSBSim flights, -12 to
++1 % with the drift left out).
 """
 
 from __future__ import annotations
@@ -36,13 +46,15 @@ from turbenv.aero.aerodynamics import ALL_INPUTS, COEFFICIENTS, FuzzyAerodynamic
 from turbenv.estimate.alpha import FusedAlpha, best_fusion
 from turbenv.estimate.kinematics import reduced_frequency
 from turbenv.estimate.reconstruct import Reconstruction
+from turbenv.estimate.reliability import rate_reliability
 from turbenv.estimate.timebase import smooth_channel
 from turbenv.estimate.validation import low_pass
 
-IDENTIFICATION_CUTOFF_HZ = 1.0
+IDENTIFICATION_CUTOFF_HZ = 0.7  # the pitch attitude's noise, differentiated, grows as f^3 in q's band: README
 MIN_FUSION_R2 = 0.8  # C_Z model R² (signal over noise of the normal force) needed to invert it for α
 MIN_RATE_FOR_FILTERED_FIT_HZ = 2.0
 EDGE_S = 2.0  # filter edge effects left out of the training rows
+DRIFTING: tuple[str, ...] = ("Cm",)  # about the c.g., which moves with the fuel burned (not recorded)
 
 
 def vane_rows(rec: Reconstruction) -> tuple[np.ndarray, np.ndarray]:
@@ -80,8 +92,9 @@ class Treatment:
 
 def treatment(rec: Reconstruction, own_alpha: bool = False) -> Treatment:
     """The identification's treatment (module docstring): a slow vane's own instants, raw; otherwise all rows
-    low-passed at ``min(1 Hz, 0.4 x vane rate)``, edges dropped. ``own_alpha``: α comes from an 8 Hz history
-    (the fused α), not from the vane, so the filtered base clock is used at 1 Hz whatever the vane's rate."""
+    low-passed at ``min(IDENTIFICATION_CUTOFF_HZ, 0.4 x vane rate)``, edges dropped. ``own_alpha``: α comes from
+    an 8 Hz history (the fused α), not from the vane, so the filtered base clock is used at
+    :data:`IDENTIFICATION_CUTOFF_HZ` whatever the vane's rate."""
     vane = rec.record["aoa"]
     t = rec.t
     if vane.rate_hz < MIN_RATE_FOR_FILTERED_FIT_HZ and not own_alpha:
@@ -181,6 +194,7 @@ def fit_aerodynamics(
     if alpha_instrument is not None:
         inst = {c: instrument_frame(rec, f, alpha_instrument, t) for c, (f, t) in frames.items()}
         meta["training"] += "; instrumental variables: α from the normal force as the vane's instrument"
+    meta["q_reliability"] = rate_reliability(rec, *frames["Cm"])  # of the whole record's rows
     if exclude_s is not None:
         t0, t1 = exclude_s
         frames = {c: (_outside(rec, f, t0, t1), t) for c, (f, t) in frames.items()}
@@ -189,7 +203,7 @@ def fit_aerodynamics(
         meta["training"] += f"; rows of {t0:g}-{t1:g} s left out"
     return FuzzyAerodynamics.fit_frame({c: f for c, (f, _) in frames.items()}, None, n_alpha_mf=n_alpha_mf,
                                        metadata=meta, quasi_steady=quasi_steady, holdout=holdout, reference=ref,
-                                       instruments=inst)
+                                       instruments=inst, drifting=DRIFTING)
 
 
 def _outside(rec: Reconstruction, frame: pd.DataFrame, t0: float, t1: float) -> pd.DataFrame:
@@ -277,3 +291,4 @@ def trim_inputs(rec: Reconstruction, rows: int = 400) -> dict[str, np.ndarray]:
     for k in ("alpha_dot", "q", "k1", "beta", "p", "r", "phi", "k2", "ail", "rud", "beta_dot"):
         point[k] = np.zeros(1)
     return point
+

@@ -20,6 +20,13 @@ the least-squares slope is scaled by the reliability ratio λ = var(α) / var(va
 model's R² is at most λ when α explains C_Z. Below ``1 - tolerance`` it no longer bounds the attenuation within
 the tolerance, and the α derivatives are then not called identified, whatever their spread
 (:attr:`DerivativeSpread.reliability`).
+
+The other is the pitch rate's: without rate gyros q is the pitch attitude differentiated, and the attitude's
+noise can be much of what the other regressors leave of q. Its partial reliability ratio
+(:func:`~turbenv.estimate.reliability.rate_reliability`, the identification's ``q_reliability``) bounds the
+attenuation of C_mq, and the C_m derivatives correlated with q inherit it (C_mδe through an autopilot that
+moves the elevator with q, C_mα through the pitching that α drives): below ``1 - tolerance`` the C_m
+derivatives are not called identified either.
 """
 
 from __future__ import annotations
@@ -38,6 +45,8 @@ DERIVATIVES: tuple[str, ...] = ("CL_alpha", "Cm_alpha", "Cm_elev")
 """The derivatives the validation compares with JSBSim's (names of ``FuzzyAerodynamics.stability_derivatives``)."""
 ALPHA_DERIVATIVES: tuple[str, ...] = ("CL_alpha", "Cm_alpha")
 """Derivatives with respect to α: attenuated by the vane's noise where α is fitted by least squares."""
+PITCH_DERIVATIVES: tuple[str, ...] = ("Cm_alpha", "Cm_elev")
+"""Derivatives of the C_m model: biased with C_mq by the noise of the pitch-rate regressor."""
 TOLERANCE = 0.2
 N_BLOCKS = 5
 
@@ -53,9 +62,9 @@ class DerivativeSpread:
     blocks
         Fitted with block k left out, k = 0..n-1.
     reliability
-        A lower bound of the reliability ratio of the derivative's regressor (module docstring): the C_Z model's
-        training R² for an α derivative fitted by least squares on the vane's α, 1 otherwise (an instrumented α,
-        or another input).
+        A lower bound of the reliability ratio of the derivative's regressors (module docstring): the least of
+        the C_Z model's training R² for an α derivative fitted by least squares on the vane's α (1 for an
+        instrumented α) and, for a C_m derivative, the partial reliability ratio of q; 1 otherwise.
     """
 
     value: float
@@ -76,7 +85,16 @@ class DerivativeSpread:
 
     def identified(self, tolerance: float = TOLERANCE) -> bool:
         """Whether ``2 se <= tolerance |value|`` and ``reliability >= 1 - tolerance``."""
-        return 2.0 * self.se <= tolerance * abs(self.value) and self.reliability >= 1.0 - tolerance
+        return not self.doubts(tolerance)
+
+    def doubts(self, tolerance: float = TOLERANCE) -> list[str]:
+        """Why the derivative is not identified (empty if it is), in words."""
+        out = []
+        if not 2.0 * self.se <= tolerance * abs(self.value):
+            out.append(f"2 se = {200.0 * self.relative_se:.0f} % of the value > {100.0 * tolerance:.0f} %")
+        if self.reliability < 1.0 - tolerance:
+            out.append(f"its regressors' reliability {self.reliability:.2f} < {1.0 - tolerance:.2f}")
+        return out
 
 
 def block_edges(t: np.ndarray, n_blocks: int) -> np.ndarray:
@@ -99,6 +117,12 @@ def derivative_jackknife(rec: Reconstruction, n_blocks: int = N_BLOCKS, n_alpha_
     left_out = [fit(holdout=False, exclude_s=(float(a), float(b))).stability_derivatives(at)
                 for a, b in itertools.pairwise(edges)]
     alpha_reliability = 1.0 if models.metadata.get("alpha_instrumented") else float(models.scores["CZ"]["r2_train"])
+    q_reliability = float(models.metadata.get("q_reliability", 1.0))
+
+    def reliability(name: str) -> float:
+        return min(alpha_reliability if name in ALPHA_DERIVATIVES else 1.0,
+                   q_reliability if name in PITCH_DERIVATIVES else 1.0)
+
     return {name: DerivativeSpread(float(whole[name][0]), tuple(float(d[name][0]) for d in left_out),
-                                   alpha_reliability if name in ALPHA_DERIVATIVES else 1.0)
+                                   reliability(name))
             for name in names}

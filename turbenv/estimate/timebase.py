@@ -44,15 +44,8 @@ class Smoothed:
         return self.spline(t, nu)
 
 
-def gcv_scores(t: np.ndarray, y: np.ndarray, lams: np.ndarray) -> np.ndarray:
-    """GCV(lam) = n RSS / (n - tr H)^2 of a cubic smoothing spline of uniform samples, for each of ``lams``.
-
-    On a uniform grid of spacing Δ the smoothing spline acts, away from the ends, as the filter
-    H(ω) = 1 / (1 + lam Δ ω^4); RSS and tr H are evaluated in the frequency domain from one FFT of the linearly
-    detrended samples. GCV estimates the mean squared error of predicting a sample left out of the fit (noise
-    included), so it compares smoothers with different degrees of freedom fairly, where the in-sample RSS does
-    not.
-    """
+def _rss_and_trace(t: np.ndarray, y: np.ndarray, lams: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """RSS and tr H of the smoother for each of ``lams`` (frequency domain, see :func:`gcv_scores`)."""
     n = t.size
     dt = float(np.median(np.diff(t)))
     yd = y - np.polyval(np.polyfit(t - t[0], y, 1), t - t[0])
@@ -63,8 +56,20 @@ def gcv_scores(t: np.ndarray, y: np.ndarray, lams: np.ndarray) -> np.ndarray:
         weight[-1] = 1.0
     omega4 = (2.0 * np.pi * np.fft.rfftfreq(n, dt)) ** 4
     H = 1.0 / (1.0 + np.atleast_1d(lams)[:, None] * dt * omega4[None, :])
-    rss = ((1.0 - H) ** 2 * spec * weight).sum(axis=1) / n
-    trace = (H * weight).sum(axis=1)
+    return ((1.0 - H) ** 2 * spec * weight).sum(axis=1) / n, (H * weight).sum(axis=1)
+
+
+def gcv_scores(t: np.ndarray, y: np.ndarray, lams: np.ndarray) -> np.ndarray:
+    """GCV(lam) = n RSS / (n - tr H)^2 of a cubic smoothing spline of uniform samples, for each of ``lams``.
+
+    On a uniform grid of spacing Δ the smoothing spline acts, away from the ends, as the filter
+    H(ω) = 1 / (1 + lam Δ ω^4); RSS and tr H are evaluated in the frequency domain from one FFT of the linearly
+    detrended samples. GCV estimates the mean squared error of predicting a sample left out of the fit (noise
+    included), so it compares smoothers with different degrees of freedom fairly, where the in-sample RSS does
+    not.
+    """
+    n = t.size
+    rss, trace = _rss_and_trace(t, y, lams)
     return n * rss / np.maximum(n - trace, 1e-9) ** 2
 
 
@@ -78,6 +83,20 @@ def gcv_lam(t: np.ndarray, y: np.ndarray) -> float:
     dt = float(np.median(np.diff(t)))
     lams = np.logspace(-12, 8, 161) * dt**3
     return float(lams[int(np.argmin(gcv_scores(t, y, lams)))])
+
+
+def noise_sd(t: np.ndarray, y: np.ndarray) -> float:
+    """The samples' noise standard deviation as the GCV smoother sees it: ``sqrt(RSS / (n - tr H))``.
+
+    Wahba's estimate of the variance of white noise on a smooth signal, at the GCV choice of lam
+    (:func:`gcv_lam`); quantisation steps count as noise (they are, to the derivatives). The RSS is the
+    spline's own (the frequency-domain one of :func:`gcv_scores` counts the leakage of a record that does not
+    end where it starts as noise); tr H, which does not depend on the data, is the frequency-domain one.
+    """
+    lam = gcv_lam(t, y)
+    rss = float(np.sum((make_smoothing_spline(t, y, lam=lam)(t) - y) ** 2))
+    trace = float(_rss_and_trace(t, y, np.array([lam]))[1][0])
+    return float(np.sqrt(rss / max(t.size - trace, 1.0)))
 
 
 def smooth_channel(ch: Channel, lam: float | None = None, unwrap: bool = False) -> Smoothed:

@@ -1,0 +1,58 @@
+"""How much of the C_m model's pitch-rate regressor is the recorder's noise.
+
+Without rate gyros the identification's q is the pitch attitude differentiated (the interpolating spline's
+derivative, :mod:`turbenv.estimate.reconstruct`): the attitude's white noise and quantisation, small in degrees,
+grow with frequency in q and, on a record whose pitching motion is gentle, make up much of q's variance in the
+identification band. Least squares then attenuates C_mq, and the derivatives of the regressors q is correlated
+with take its share: with an autopilot that moves the elevator with the pitch rate, C_mδe above all (the
+validation in the README measures it by flying records again without the recorder's noise).
+
+The *partial reliability ratio* of q says how much of the q that the other regressors do not explain is
+signal, ``lambda_p = 1 - var(noise) VIF_q / var(q)``: the noise is none of the others' business, so all of it
+stays in q's residual on them, whose variance is ``var(q) / VIF_q``. The noise variance on the identification
+rows is measured, not assumed: white noise of the channel's own noise level
+(:func:`~turbenv.estimate.timebase.noise_sd`) is put through the same spline (differentiated for the attitude,
+not for a gyro) and the same filter as q.
+The roll and heading terms of q (``q = θ' cos φ + ψ' sin φ cos θ``) are left out: φ is small in the records
+this concerns, and only the pitch attitude enters at first order.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from scipy.interpolate import make_interp_spline
+
+from turbenv.aero.aerodynamics import FREEZABLE, LONGITUDINAL_INPUTS, variance_inflation
+from turbenv.estimate.reconstruct import Reconstruction
+from turbenv.estimate.timebase import noise_sd
+
+QUASI_STEADY_INPUTS: tuple[str, ...] = tuple(n for n in LONGITUDINAL_INPUTS if n not in FREEZABLE)
+"""The C_m model's regressors when its quasi-steady derivatives are fitted (the unsteady inputs frozen)."""
+
+
+def rate_noise_variance(rec: Reconstruction, how: object, draws: int = 8, seed: int = 0) -> float:
+    """Variance of the noise of the identification's q on the rows of ``how`` (a ``Treatment``, whose
+    ``apply(rec, x)`` filters a base-clock column and keeps its rows): the mean over ``draws`` simulated noises."""
+    gyro = "q" in rec.record.channels
+    ch = rec.record["q" if gyro else "pitch"]
+    sd = noise_sd(ch.time_s, ch.values)
+    rng = np.random.default_rng(seed)
+    var = []
+    for _ in range(draws):
+        spline = make_interp_spline(ch.time_s, rng.normal(0.0, sd, ch.time_s.size), k=3)
+        noise = spline(rec.t) if gyro else spline(rec.t, 1)
+        var.append(float(np.var(how.apply(rec, noise))))  # type: ignore[attr-defined]
+    return float(np.mean(var))
+
+
+def rate_reliability(rec: Reconstruction, frame: pd.DataFrame, how: object) -> float:
+    """Partial reliability ratio of q among :data:`QUASI_STEADY_INPUTS` on an identification frame (module
+    docstring), in [0, 1]; ``how`` is the frame's ``Treatment``."""
+    X = frame[list(QUASI_STEADY_INPUTS)].to_numpy(dtype=float)
+    k = QUASI_STEADY_INPUTS.index("q")
+    var = float(X[:, k].var())
+    if var <= 0.0:
+        return 0.0
+    vif = float(variance_inflation(X)[k])
+    return float(np.clip(1.0 - rate_noise_variance(rec, how) * vif / var, 0.0, 1.0))
