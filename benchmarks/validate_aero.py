@@ -12,7 +12,8 @@ For the shipped flight and every flight of ``turbenv validate`` (:data:`VALIDATI
 * the quasi-steady C_Lα, C_mα, C_mδe at the opening trim against :func:`turbenv.synth.jsbsim_derivatives`
   (JSBSim's model perturbed in α through the wind and in elevator at that trim, α̇ terms removed), in %;
 * ``ols_*``: the same derivatives by least squares of JSBSim's *own* states and coefficients over the flight
-  (C_m and C_Z linear in α, q c/2V, δe, Mach): how far a linear model of this flight departs from the
+  (C_m and C_Z linear in α, q c/2V, δe, Mach, with the slow drift of the identification beside them,
+  :func:`turbenv.aero.aerodynamics.drift_basis`): how far a linear model of this flight departs from the
   trim-point derivative even with perfect data (JSBSim's CL(α) table is nonlinear at the encounter's α,
   and its C_mα̇ term uses the kinematic α̇).
 
@@ -49,6 +50,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from turbenv.aero.aerodynamics import drift_basis
 from turbenv.aircraft import load_aircraft
 from turbenv.estimate.identify import fit_aerodynamics, fit_two_pass, identification_frame, trim_inputs
 from turbenv.estimate.jackknife import derivative_jackknife
@@ -62,11 +64,13 @@ MIN_ELEVATOR_STD_RAD = np.radians(0.1)
 
 
 def jsbsim_least_squares(truth: pd.DataFrame, chord_m: float) -> dict[str, float]:
-    """C_Lα (from C_Z), C_mα, C_mδe of a linear fit to JSBSim's own states and coefficients over the flight."""
+    """C_Lα (from C_Z), C_mα, C_mδe of a linear fit to JSBSim's own states and coefficients over the flight
+    (a drift of time beside them, as the identification's C_m has)."""
     a = np.radians(truth["alpha_aero_deg"].to_numpy())
     qc = np.radians(truth["q_dps"].to_numpy()) * chord_m / (2.0 * truth["tas_mps"].to_numpy())
     de = np.radians(truth["elev_deg"].to_numpy())
-    design = np.column_stack([np.ones_like(a), a, qc, de, truth["mach"].to_numpy()])
+    design = np.column_stack([np.ones_like(a), a, qc, de, truth["mach"].to_numpy(),
+                              drift_basis(truth["time_s"].to_numpy())])
     cz = np.linalg.lstsq(design, truth["CZ_aero"].to_numpy(), rcond=None)[0]
     cm = np.linalg.lstsq(design, truth["Cm_aero"].to_numpy(), rcond=None)[0]
     return {"CL_alpha": -cz[1], "Cm_alpha": cm[1], "Cm_de": cm[3]}

@@ -21,7 +21,8 @@ from turbenv.commands._common import fdr_arguments, load_inputs
               help="A synthetic flight's truth.csv: also score the held-out predictions against its coefficients.")
 @click.option("--jackknife", is_flag=True,
               help="Also print the quasi-steady C_Lα, C_mα, C_mδe at the opening trim with their time-blocked "
-                   "jackknife standard errors, and whether the record identifies them (2 se within 20 %).")
+                   "jackknife standard errors, and whether the record identifies them (2 se within 20 % and "
+                   "the reliability of the vane and of the pitch rate at least 0.8), and if not why.")
 def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, output: str, plots: str | None,
              n_alpha_mf: int, quasi_steady: bool, single_pass: bool, truth_path: str | None,
              jackknife: bool) -> None:
