@@ -29,7 +29,7 @@ C_m derivatives moved toward JSBSim's on the validation flights and on fresh see
 depend on the cutoff (README). And the C_m model is fitted with a slow drift of time beside it and left out of
 it (:data:`DRIFTING`, :func:`turbenv.aero.aerodynamics.drift_basis`): the moment about the c.g. drifts as the
 c.g. moves with the fuel burned, the trim elevator drifts with it, and a model made to explain the drift by
-the elevator takes the trim's change for control power (C_mδe 8-18 % low on noise-free JSBSim flights, -12 to
+the elevator takes the trim's change for control power (C_mδe 6-18 % low on noise-free JSBSim flights, -12 to
 +1 % with the drift left out).
 """
 
@@ -291,4 +291,3 @@ def trim_inputs(rec: Reconstruction, rows: int = 400) -> dict[str, np.ndarray]:
     for k in ("alpha_dot", "q", "k1", "beta", "p", "r", "phi", "k2", "ail", "rud", "beta_dot"):
         point[k] = np.zeros(1)
     return point
-

@@ -93,6 +93,8 @@ def noise_sd(t: np.ndarray, y: np.ndarray) -> float:
     spline's own (the frequency-domain one of :func:`gcv_scores` counts the leakage of a record that does not
     end where it starts as noise); tr H, which does not depend on the data, is the frequency-domain one.
     """
+    if t.size < 5:  # too few samples to smooth (as smooth_channel): nothing to tell noise from signal by
+        return 0.0
     lam = gcv_lam(t, y)
     rss = float(np.sum((make_smoothing_spline(t, y, lam=lam)(t) - y) ** 2))
     trace = float(_rss_and_trace(t, y, np.array([lam]))[1][0])
