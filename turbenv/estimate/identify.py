@@ -194,8 +194,9 @@ def fit_aerodynamics(
     if alpha_instrument is not None:
         inst = {c: instrument_frame(rec, f, alpha_instrument, t) for c, (f, t) in frames.items()}
         meta["training"] += "; instrumental variables: α from the normal force as the vane's instrument"
-    meta["q_reliability"] = rate_reliability(rec, *frames["Cm"])  # of the whole record's rows
-    if exclude_s is not None:
+    if exclude_s is None:  # of the whole record's rows (a jackknife block's fit has no use for it)
+        meta["q_reliability"] = rate_reliability(rec, *frames["Cm"])
+    else:
         t0, t1 = exclude_s
         frames = {c: (_outside(rec, f, t0, t1), t) for c, (f, t) in frames.items()}
         ref = {c: _outside(rec, f, t0, t1) for c, f in ref.items()} if ref else None

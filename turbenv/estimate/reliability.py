@@ -19,6 +19,8 @@ this concerns, and only the pitch attitude enters at first order.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pandas as pd
 from scipy.interpolate import make_interp_spline
@@ -27,13 +29,16 @@ from turbenv.aero.aerodynamics import FREEZABLE, LONGITUDINAL_INPUTS, variance_i
 from turbenv.estimate.reconstruct import Reconstruction
 from turbenv.estimate.timebase import noise_sd
 
+if TYPE_CHECKING:
+    from turbenv.estimate.identify import Treatment
+
 QUASI_STEADY_INPUTS: tuple[str, ...] = tuple(n for n in LONGITUDINAL_INPUTS if n not in FREEZABLE)
 """The C_m model's regressors when its quasi-steady derivatives are fitted (the unsteady inputs frozen)."""
 
 
-def rate_noise_variance(rec: Reconstruction, how: object, draws: int = 8, seed: int = 0) -> float:
-    """Variance of the noise of the identification's q on the rows of ``how`` (a ``Treatment``, whose
-    ``apply(rec, x)`` filters a base-clock column and keeps its rows): the mean over ``draws`` simulated noises."""
+def rate_noise_variance(rec: Reconstruction, how: Treatment, draws: int = 8, seed: int = 0) -> float:
+    """Variance of the noise of the identification's q on the rows of ``how`` (the identification's filter and
+    rows): the mean over ``draws`` simulated noises."""
     gyro = "q" in rec.record.channels
     ch = rec.record["q" if gyro else "pitch"]
     sd = noise_sd(ch.time_s, ch.values)
@@ -42,11 +47,11 @@ def rate_noise_variance(rec: Reconstruction, how: object, draws: int = 8, seed: 
     for _ in range(draws):
         spline = make_interp_spline(ch.time_s, rng.normal(0.0, sd, ch.time_s.size), k=3)
         noise = spline(rec.t) if gyro else spline(rec.t, 1)
-        var.append(float(np.var(how.apply(rec, noise))))  # type: ignore[attr-defined]
+        var.append(float(np.var(how.apply(rec, noise))))
     return float(np.mean(var))
 
 
-def rate_reliability(rec: Reconstruction, frame: pd.DataFrame, how: object) -> float:
+def rate_reliability(rec: Reconstruction, frame: pd.DataFrame, how: Treatment) -> float:
     """Partial reliability ratio of q among :data:`QUASI_STEADY_INPUTS` on an identification frame (module
     docstring), in [0, 1]; ``how`` is the frame's ``Treatment``."""
     X = frame[list(QUASI_STEADY_INPUTS)].to_numpy(dtype=float)
