@@ -92,7 +92,7 @@ def test_drift_basis_has_a_degree_per_ten_minutes() -> None:
 def test_a_bad_nuisance_is_named() -> None:
     from turbenv.aero.fuzzy import FuzzyModel
 
-    t, X, y = _drifting_data(200)
+    _, X, y = _drifting_data(200)
     bad = np.ones((200, 1))
     bad[17, 0] = np.nan
     with pytest.raises(ValueError, match="nuisance has a NaN or infinite value at row 17"):
