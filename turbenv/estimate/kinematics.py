@@ -50,10 +50,10 @@ def moment_coefficients(
     """C_l, C_m, C_n of the total moments (:func:`body_moments`) that the body rates call for, their rates by
     ``rate`` (default :func:`spline_rate`): the coefficients the identification is fitted to.
 
-    A central difference on the 8 Hz clock scales a rate's rate by 0.90 at the 1 Hz identification cutoff (0.97 at
-    0.5 Hz) while the regressors keep their gain: the target would be attenuated where turbulence excites α, and
-    the fitted C_mα with it (by 1.1 to 3.0 points of JSBSim's on its noise-free validation flights, 0.3 to 4 on
-    the recorded ones).
+    A central difference on the 8 Hz clock scales a rate's rate by 0.90 at 1 Hz (0.95 at the 0.7 Hz identification
+    cutoff, 0.97 at 0.5 Hz) while the regressors keep their gain: the target would be attenuated where turbulence
+    excites α, and the fitted C_mα with it (by 1.1 to 3.0 points of JSBSim's on its noise-free validation flights,
+    0.3 to 4 on the recorded ones, measured with the 1 Hz cutoff of the time).
     """
     roll, pitch, yaw = body_moments(aircraft, p, q, r, rate(p, t), rate(q, t), rate(r, t))
     qs = qbar * aircraft.wing_area_m2

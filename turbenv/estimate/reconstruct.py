@@ -264,7 +264,7 @@ def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionCon
                                         raw["heading"](t, 1))
     p_i, q_i, r_i = gyro.get("p", p_i), gyro.get("q", q_i), gyro.get("r", r_i)
     # the identification's moment coefficients: the same rates, their rates from splines (central differences would
-    # attenuate the target against the regressors near the 1 Hz cutoff)
+    # attenuate the target against the regressors near the identification's cutoff)
     Cl_i, Cm_i, Cn_i = moment_coefficients(p_i, q_i, r_i, t, qbar, aircraft)
     # the reported coefficients Cl, Cm, Cn (method.md step 3): aerodynamic moments about the c.g., as JSBSim
     # reports them -- the engines' moment r_T x (T, 0, 0) removed where the aircraft file gives the thrust point
