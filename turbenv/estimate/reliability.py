@@ -40,8 +40,9 @@ def rate_noise_variance(rec: Reconstruction, how: Treatment, draws: int = 8, see
     """Variance of the noise of the identification's q on the rows of ``how`` (the identification's filter and
     rows): the mean over ``draws`` simulated noises."""
     gyro = "q" in rec.record.channels
-    ch = rec.record["q" if gyro else "pitch"]
-    sd = noise_sd(ch.time_s, ch.values)
+    name = "q" if gyro else "pitch"
+    ch = rec.record[name]
+    sd = noise_sd(ch.time_s, ch.values, rec.smoothed[name].lam)  # the reconstruction's GCV choice for the channel
     rng = np.random.default_rng(seed)
     var = []
     for _ in range(draws):

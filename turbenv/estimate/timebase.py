@@ -85,17 +85,18 @@ def gcv_lam(t: np.ndarray, y: np.ndarray) -> float:
     return float(lams[int(np.argmin(gcv_scores(t, y, lams)))])
 
 
-def noise_sd(t: np.ndarray, y: np.ndarray) -> float:
+def noise_sd(t: np.ndarray, y: np.ndarray, lam: float | None = None) -> float:
     """The samples' noise standard deviation as the GCV smoother sees it: ``sqrt(RSS / (n - tr H))``.
 
     Wahba's estimate of the variance of white noise on a smooth signal, at the GCV choice of lam
     (:func:`gcv_lam`); quantisation steps count as noise (they are, to the derivatives). The RSS is the
     spline's own (the frequency-domain one of :func:`gcv_scores` counts the leakage of a record that does not
-    end where it starts as noise); tr H, which does not depend on the data, is the frequency-domain one.
+    end where it starts as noise); tr H, which does not depend on the data, is the frequency-domain one. ``lam``:
+    the GCV choice already made for these samples (:attr:`Smoothed.lam`), not searched for again.
     """
     if t.size < 5:  # too few samples to smooth (as smooth_channel): nothing to tell noise from signal by
         return 0.0
-    lam = gcv_lam(t, y)
+    lam = gcv_lam(t, y) if lam is None else lam
     rss = float(np.sum((make_smoothing_spline(t, y, lam=lam)(t) - y) ** 2))
     trace = float(_rss_and_trace(t, y, np.array([lam]))[1][0])
     return float(np.sqrt(rss / max(t.size - trace, 1.0)))
