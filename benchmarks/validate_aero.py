@@ -10,12 +10,14 @@ For the shipped flight and every flight of ``turbenv validate`` (:data:`VALIDATI
   of the FDR-derived target; ``Cm_fdr_vs_jsbsim`` is that target's own R² against JSBSim on the same
   held-out rows -- what the FDR carries;
 * the quasi-steady C_Lα, C_mα, C_mδe at the opening trim against :func:`turbenv.synth.jsbsim_derivatives`
-  (JSBSim's model perturbed in α through the wind and in elevator at that trim, α̇ terms removed), in %;
+  (JSBSim's model perturbed in α through the wind and in elevator at that trim), in %: C_mα and C_mδe *as
+  flown* (``Cm_alpha_motion``, ``Cm_de_motion``: with the α̇ that the perturbation's own accelerations give,
+  which is what a quasi-steady model of flight data can hold, JSBSim's α̇ being the kinematic one), and
+  ``Cm_alpha_static_err_pct`` against the static C_mα (α̇ terms removed);
 * ``ols_*``: the same derivatives by least squares of JSBSim's *own* states and coefficients over the flight
   (C_m and C_Z linear in α, q c/2V, δe, Mach, with the slow drift of the identification beside them,
   :func:`turbenv.aero.aerodynamics.drift_basis`): how far a linear model of this flight departs from the
-  trim-point derivative even with perfect data (JSBSim's CL(α) table is nonlinear at the encounter's α,
-  and its C_mα̇ term uses the kinematic α̇).
+  trim-point derivative even with perfect data.
 
 C_mδe is not compared (NaN) where the elevator does not move (stick-fixed flights: its identification-band
 standard deviation below 0.1°, the recorder's noise and 13-bit steps).
@@ -59,7 +61,7 @@ from turbenv.estimate.validation import VALIDATION_FLIGHTS, markdown_table, read
 from turbenv.fdr import read_fdr
 from turbenv.paths import DEFAULT_FLIGHT
 
-DERIVATIVES = (("CL_alpha", "CL_alpha"), ("Cm_alpha", "Cm_alpha"), ("Cm_elev", "Cm_de"))
+DERIVATIVES = (("CL_alpha", "CL_alpha"), ("Cm_alpha", "Cm_alpha_motion"), ("Cm_elev", "Cm_de_motion"))
 MIN_ELEVATOR_STD_RAD = np.radians(0.1)
 
 
@@ -73,7 +75,7 @@ def jsbsim_least_squares(truth: pd.DataFrame, chord_m: float) -> dict[str, float
                               drift_basis(truth["time_s"].to_numpy())])
     cz = np.linalg.lstsq(design, truth["CZ_aero"].to_numpy(), rcond=None)[0]
     cm = np.linalg.lstsq(design, truth["Cm_aero"].to_numpy(), rcond=None)[0]
-    return {"CL_alpha": -cz[1], "Cm_alpha": cm[1], "Cm_de": cm[3]}
+    return {"CL_alpha": -cz[1], "Cm_alpha_motion": cm[1], "Cm_de_motion": cm[3]}
 
 
 def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
@@ -103,6 +105,7 @@ def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
         compared = moving or ours != "Cm_elev"
         row[f"{ours}_err_pct"] = 100.0 * (mine[ours] / theirs[jsb] - 1.0) if compared else float("nan")
         row[f"ols_{ours}_err_pct"] = 100.0 * (ols[jsb] / theirs[jsb] - 1.0) if compared else float("nan")
+    row["Cm_alpha_static_err_pct"] = 100.0 * (mine["Cm_alpha"] / theirs["Cm_alpha"] - 1.0)
     errors = [float(row[f"{o}_err_pct"]) for o, _ in DERIVATIVES]  # type: ignore[arg-type]
     row["within_20pct"] = all(abs(e) <= 20.0 for e in errors if np.isfinite(e))
     if spread is not None:  # the jackknife of the estimator's own (two-pass) identification

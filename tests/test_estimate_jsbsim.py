@@ -92,13 +92,14 @@ def test_reconstruction_against_truth(shipped) -> None:
 
 def test_quasi_steady_derivatives_match_jsbsim(shipped) -> None:
     """As the estimator identifies them (two passes, α from the normal force as the vane's instrument): measured
-    C_Lα +0.6 %, C_mα -2.3 %, C_mδe +11.8 % of JSBSim's; least squares on the vane alone: -8.9 %, -11.1 %, +0.9 %
-    (the vane's noise attenuates the α derivatives: C_Lα is -7 to -18 % on the validation flights, +-5 % with the
-    instrument; benchmarks/validate_aero.py)."""
+    C_Lα +0.6 %, C_mα +3.0 %, C_mδe +12.2 % of JSBSim's as flown (C_mα -2.3 % of the static one, without the
+    C_mα̇ term's share: turbenv.synth.jsbsim_derivatives); least squares on the vane alone: -8.9 %, -6.2 %,
+    +1.2 % (the vane's noise attenuates the α derivatives: C_Lα is -7 to -18 % on the validation flights, +-5 %
+    with the instrument; benchmarks/validate_aero.py)."""
     record, aircraft, _, _ = shipped
     rec = reconstruct(record, aircraft)
     ref = json.loads((DEFAULT_FLIGHT / "meta.json").read_text())["derivatives_per_rad"]
-    pairs = (("CL_alpha", "CL_alpha"), ("Cm_alpha", "Cm_alpha"), ("Cm_elev", "Cm_de"))
+    pairs = (("CL_alpha", "CL_alpha"), ("Cm_alpha", "Cm_alpha_motion"), ("Cm_elev", "Cm_de_motion"))
     for fit in (fit_two_pass, fit_aerodynamics):
         aero = fit(rec, quasi_steady=True, holdout=False)
         mine = {k: float(v[0]) for k, v in aero.stability_derivatives(trim_inputs(rec)).items()}
@@ -126,7 +127,7 @@ def test_held_out_models_against_jsbsim_coefficients(shipped) -> None:
 def test_slow_vane_second_pass_fits_on_the_fused_alpha(tmp_path: Path) -> None:
     """A 1 Hz vane: the first pass has only the vane's 160 instants (C_m against JSBSim 0.67, C_mα -42 %,
     C_mδe -35 %); the second keeps C_Z there and fits the others on the 8 Hz clock with the fused α (measured C_m
-    0.978, derivatives +0.4 / -15.5 / -4.2 % of JSBSim's)."""
+    0.978, derivatives +0.4 / -10.9 / -3.9 % of JSBSim's as flown)."""
     from turbenv.synth import fly, write_flight
 
     with warnings.catch_warnings():
@@ -141,7 +142,7 @@ def test_slow_vane_second_pass_fits_on_the_fused_alpha(tmp_path: Path) -> None:
     ref = json.loads((tmp_path / "meta.json").read_text())["derivatives_per_rad"]
     qs = fit_two_pass(rec, quasi_steady=True, holdout=False)
     mine = {k: float(v[0]) for k, v in qs.stability_derivatives(trim_inputs(rec)).items()}
-    for ours, theirs in (("CL_alpha", "CL_alpha"), ("Cm_alpha", "Cm_alpha"), ("Cm_elev", "Cm_de")):
+    for ours, theirs in (("CL_alpha", "CL_alpha"), ("Cm_alpha", "Cm_alpha_motion"), ("Cm_elev", "Cm_de_motion")):
         assert mine[ours] == pytest.approx(ref[theirs], rel=0.20), (ours, mine[ours], ref[theirs])
 
 

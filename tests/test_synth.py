@@ -257,6 +257,22 @@ def test_derivatives_match_the_model_tables():
     assert d.Cm_de == pytest.approx((up[1] - dn[1]) / (2 * h), rel=2e-3)
 
 
+def test_as_flown_pitch_derivatives_add_the_kinematic_alpha_dot_term():
+    """JSBSim's C_malpha-dot term (-16 c/2V per rad/s on the 737) acts on the kinematic alpha-dot, which an alpha
+    perturbation changes through the normal force: d(alpha-dot)/d(alpha) = -q S (C_L_alpha + C_D) / (m V) at fixed
+    q. The as-flown C_m_alpha is the static one plus that term; the elevator's through C_L_de alike."""
+    with JsbsimPlant() as plant:
+        plant.trim()
+        d = jsbsim_derivatives(plant)
+        per_rate = -16.0 * plant["aero/ci2vel"]
+        qs = plant["aero/qbar-psf"] * plant["metrics/Sw-sqft"]
+        k = qs / (plant["inertia/mass-slugs"] * plant["velocities/vt-fps"])
+        cd = plant["forces/fwx-aero-lbs"] / qs
+    assert d.Cm_alpha_motion - d.Cm_alpha == pytest.approx(per_rate * -k * (d.CL_alpha + abs(cd)), rel=0.03)
+    assert d.Cm_de_motion - d.Cm_de == pytest.approx(per_rate * -k * d.CL_de, rel=0.1)
+    assert abs(d.Cm_alpha_motion) < 0.96 * abs(d.Cm_alpha)  # 5 % on the 737 at cruise
+
+
 def test_scenario_table_is_complete():
     assert set(SCENARIOS) == {"cat-severe", "dryden", "von-karman", "one-minus-cosine"}
     with pytest.raises(ValueError, match="unknown scenario"):

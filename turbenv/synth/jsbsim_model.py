@@ -18,11 +18,20 @@ the elevator command is stepped by +-``delevator``. Central differences of
 over the perturbation actually applied (alpha and ``fcs/elevator-pos-rad`` read back) give ``C_L_alpha``,
 ``C_m_alpha``, ``C_L_de``, ``C_m_de`` per radian: the static derivatives, at zero alpha-dot and pitch rate.
 Two details of JSBSim matter. The induced drag uses the lift of the previous evaluation
-(``aero/cl-squared``), so each perturbed condition is evaluated twice; the second evaluation sees an alpha-dot
-made from the first one's accelerations, so the model's alpha-dot moment terms are subtracted (read from
-their own properties). Without the second evaluation C_m_alpha comes out 5 % too negative (the induced-drag
-slope acts on the 1.5 m vertical offset of the aerodynamic reference point above the CG). The plant's wind
-and controls are restored and re-evaluated afterwards.
+(``aero/cl-squared``), so each perturbed condition is evaluated again (three times in all); the later
+evaluations see an alpha-dot made from the previous one's accelerations, so the model's alpha-dot moment terms
+are subtracted (read from their own properties). Without the repeated evaluation C_m_alpha comes out 5 % too
+negative (the induced-drag slope acts on the 1.5 m vertical offset of the aerodynamic reference point above
+the CG). The plant's wind and controls are restored and re-evaluated afterwards.
+
+``C_m_alpha_motion`` and ``C_m_de_motion`` keep the alpha-dot terms: the derivatives *as flown*, at fixed pitch
+rate with the alpha-dot that the perturbation's own accelerations give. JSBSim's alpha-dot
+(``aero/alphadot-rad_sec``) is the kinematic one, made from the body accelerations, so along any flight it is
+fixed by alpha, q and the controls through the normal force (d(alpha-dot)/d(alpha) = -q S (C_L_alpha + C_D) /
+(m V) at fixed q), and flight data cannot tell the C_m_alpha-dot term's share of the moment from C_m_alpha's:
+a quasi-steady model of the data holds the sum (on the 737 at cruise 5 % less negative than the static
+C_m_alpha; a least-squares line through JSBSim's own states and moments agrees with it to 1 %:
+``benchmarks/validate_aero.py``). The gust's own alpha rate moves nothing in JSBSim's moment.
 """
 
 from __future__ import annotations
@@ -51,12 +60,17 @@ def _array(getter: Callable[[], object]) -> np.ndarray:
 
 @dataclass(frozen=True)
 class AeroDerivatives:
-    """Stability and control derivatives of the model at one condition, per radian; moments about the CG."""
+    """Stability and control derivatives of the model at one condition, per radian; moments about the CG.
+
+    ``Cm_alpha``, ``Cm_de``: static (alpha-dot terms removed); ``Cm_alpha_motion``, ``Cm_de_motion``: as flown,
+    with the kinematic alpha-dot the perturbation's accelerations give (module text)."""
 
     CL_alpha: float
     Cm_alpha: float
     CL_de: float
     Cm_de: float
+    Cm_alpha_motion: float
+    Cm_de_motion: float
     alpha_rad: float
     mach: float
     qbar_pa: float
@@ -130,23 +144,27 @@ def alphadot_functions(plant: JsbsimPlant) -> list[str]:
     return names
 
 
-def _coefficients(plant: JsbsimPlant, alphadot_terms: list[str]) -> tuple[float, float, float, float]:
-    """(alpha, C_L, C_m without its alpha-dot terms, elevator) of the current evaluation."""
+def _coefficients(plant: JsbsimPlant, alphadot_terms: list[str]) -> tuple[float, float, float, float, float]:
+    """(alpha, C_L, C_m without its alpha-dot terms, C_m with them, elevator) of the current evaluation."""
     qs = plant["aero/qbar-psf"] * plant["metrics/Sw-sqft"]
     alpha = plant["aero/alpha-rad"]
     fx, fz = plant["forces/fbx-aero-lbs"], plant["forces/fbz-aero-lbs"]
     cl = (-fz * np.cos(alpha) + fx * np.sin(alpha)) / qs
-    moment = plant["moments/m-aero-lbsft"] - sum(plant[name] for name in alphadot_terms)
+    moment = plant["moments/m-aero-lbsft"]
+    static = moment - sum(plant[name] for name in alphadot_terms)
     elevator = plant.surfaces["elevator"]
-    return alpha, cl, moment / (qs * plant["metrics/cbarw-ft"]), elevator.sign * plant[elevator.position]
+    qsc = qs * plant["metrics/cbarw-ft"]
+    return alpha, cl, static / qsc, moment / qsc, elevator.sign * plant[elevator.position]
 
 
 def jsbsim_derivatives(plant: JsbsimPlant, dalpha_rad: float = 0.005, delevator_rad: float = 0.003) -> AeroDerivatives:
-    """``C_L_alpha``, ``C_m_alpha``, ``C_L_de``, ``C_m_de`` (per rad) of the model at the plant's current state.
+    """``C_L_alpha``, ``C_m_alpha``, ``C_L_de``, ``C_m_de`` and the as-flown ``C_m_alpha_motion``,
+    ``C_m_de_motion`` (per rad) of the model at the plant's current state.
 
-    Each perturbed condition is evaluated twice (module text): the model's induced drag uses the lift of the
-    previous evaluation (``aero/cl-squared``); the alpha-dot this second evaluation sees (from the first one's
-    accelerations) is removed by subtracting the model's alpha-dot moment terms (:func:`alphadot_functions`).
+    Each perturbed condition is evaluated three times (module text): the model's induced drag uses the lift of
+    the previous evaluation (``aero/cl-squared``); the alpha-dot the later evaluations see (from the previous
+    one's accelerations) is removed from the static derivatives by subtracting the model's alpha-dot moment
+    terms (:func:`alphadot_functions`) and kept in the as-flown ones.
     Three unperturbed evaluations then restore forces, accelerations and alpha-dot. The state is not advanced;
     at a trim point the continuation is unchanged to round-off.
     """
@@ -167,13 +185,13 @@ def jsbsim_derivatives(plant: JsbsimPlant, dalpha_rad: float = 0.005, delevator_
             a = alpha0 + sign * dalpha_rad
             air_new = vt * np.array([np.cos(a) * np.cos(beta), np.sin(beta), np.sin(a) * np.cos(beta)])
             plant.set_wind_ned_fps(*(tb2l @ (uvw - air_new)))
-            plant.evaluate(2)
+            plant.evaluate(3)
             samples[("alpha", sign)] = _coefficients(plant, terms)
             plant.set_wind_ned_fps(*wind0)
             plant.evaluate(3)
         for sign in (1.0, -1.0):
             plant[elevator.command] = cmd0 + sign * delevator_rad / gain
-            plant.evaluate(2)
+            plant.evaluate(3)
             samples[("de", sign)] = _coefficients(plant, terms)
             plant[elevator.command] = cmd0
             plant.evaluate(3)
@@ -182,13 +200,15 @@ def jsbsim_derivatives(plant: JsbsimPlant, dalpha_rad: float = 0.005, delevator_
         plant[elevator.command] = cmd0
         plant.evaluate(3)
 
-    (a_p, cl_ap, cm_ap, _), (a_m, cl_am, cm_am, _) = samples[("alpha", 1.0)], samples[("alpha", -1.0)]
-    (_, cl_ep, cm_ep, e_p), (_, cl_em, cm_em, e_m) = samples[("de", 1.0)], samples[("de", -1.0)]
+    (a_p, cl_ap, cm_ap, mm_ap, _), (a_m, cl_am, cm_am, mm_am, _) = samples[("alpha", 1.0)], samples[("alpha", -1.0)]
+    (_, cl_ep, cm_ep, mm_ep, e_p), (_, cl_em, cm_em, mm_em, e_m) = samples[("de", 1.0)], samples[("de", -1.0)]
     return AeroDerivatives(
         CL_alpha=float((cl_ap - cl_am) / (a_p - a_m)),
         Cm_alpha=float((cm_ap - cm_am) / (a_p - a_m)),
         CL_de=float((cl_ep - cl_em) / (e_p - e_m)),
         Cm_de=float((cm_ep - cm_em) / (e_p - e_m)),
+        Cm_alpha_motion=float((mm_ap - mm_am) / (a_p - a_m)),
+        Cm_de_motion=float((mm_ep - mm_em) / (e_p - e_m)),
         alpha_rad=alpha0,
         mach=base[1],
         qbar_pa=base[0],
