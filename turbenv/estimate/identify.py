@@ -20,7 +20,9 @@ above, by least squares. The second takes α̇ and k₁ from the fused α (:mod:
 by instrumental variables, α inverted from the normal force standing in for the vane, whose noise, small as it
 is, attenuates least-squares α derivatives because the other inputs explain most of α in level flight
 (:func:`instrument_frame`). With a slow vane the second pass keeps only C_Z on the vane's instants and fits the
-other five on the 8 Hz clock with the fused α as their α (:func:`treatment` with ``own_alpha``).
+other five on the 8 Hz clock with the fused α as their α (:func:`treatment` with ``own_alpha``). The fusion
+is made through the C_Z of the pass before, and again through the C_Z it gives, until it stops moving
+(:func:`fusion_fitter`): the first pass's C_Z, fitted on the noisy vane, is too flat.
 
 Two choices serve C_m. The cutoff is 0.7 Hz, not 1 Hz: without rate gyros q is the pitch attitude
 differentiated, whose noise grows in the band as the cube of the cutoff while the rigid-body pitching (short
@@ -52,6 +54,8 @@ from turbenv.estimate.validation import low_pass
 
 IDENTIFICATION_CUTOFF_HZ = 0.7  # the pitch attitude's noise, differentiated, grows as f^3 in q's band: README
 MIN_FUSION_R2 = 0.8  # C_Z model R² (signal over noise of the normal force) needed to invert it for α
+MAX_FUSIONS = 3  # the fusion through each pass's C_Z in turn (fusion_fitter); 1 Hz vanes converge at the second
+FUSION_TOLERANCE_RAD = float(np.radians(0.001))  # RMS change of the fused α that ends the iteration
 MIN_RATE_FOR_FILTERED_FIT_HZ = 2.0
 EDGE_S = 2.0  # filter edge effects left out of the training rows
 DRIFTING: tuple[str, ...] = ("Cm",)  # about the c.g., which moves with the fuel burned (not recorded)
@@ -220,12 +224,32 @@ Fitter = Callable[..., FuzzyAerodynamics]
 
 def fusion_fitter(rec: Reconstruction, first: FuzzyAerodynamics, n_alpha_mf: int = 5,
                   quasi_steady: bool = False) -> tuple[Fitter, FusedAlpha]:
-    """The second pass's fit, α fused through ``first``'s C_Z (:func:`turbenv.estimate.alpha.best_fusion`) giving
-    α̇ and k₁ and α from the normal force alone as the vane's instrument; and the fusion."""
-    fused, _ = best_fusion(rec.frame, first, rec.record["aoa"], rec.biases.values.get("aoa_bias", 0.0))
-    fit = partial(fit_aerodynamics, rec, n_alpha_mf, alpha=fused.alpha, quasi_steady=quasi_steady,
-                  alpha_instrument=fused.alpha_lift)
-    return fit, fused
+    """The second pass's fit, α fused through a C_Z model (:func:`turbenv.estimate.alpha.best_fusion`) giving α̇
+    and k₁ and α from the normal force alone as the vane's instrument; and the fusion.
+
+    The fusion is iterated to its fixed point: first through ``first``'s C_Z, then through the C_Z of the fit it
+    gives, until the fused α moves by less than :data:`FUSION_TOLERANCE_RAD` (RMS) or after
+    :data:`MAX_FUSIONS`. The first pass's C_Z is fitted by least squares on the vane and its slope is
+    attenuated by the vane's noise; inverted, it makes α from the normal force too large by as much. With a
+    4 Hz vane that does not matter (α from the normal force is only the vane's instrument, whose scale the
+    instrumental-variable fit does not see); with a 1 Hz vane the other five models take the fused α as their
+    α, and their α derivatives came out low by the attenuation (C_mα -17 to -26 % on the 1 Hz cat-severe and
+    1-cos records, -3 to -20 % through the second pass's instrumented C_Z; README).
+    """
+    vane, bias = rec.record["aoa"], rec.biases.values.get("aoa_bias", 0.0)
+
+    def fit_with(fusion: FusedAlpha) -> Fitter:
+        return partial(fit_aerodynamics, rec, n_alpha_mf, alpha=fusion.alpha, quasi_steady=quasi_steady,
+                       alpha_instrument=fusion.alpha_lift)
+
+    fused, _ = best_fusion(rec.frame, first, vane, bias)
+    for _ in range(MAX_FUSIONS - 1):
+        again, _ = best_fusion(rec.frame, fit_with(fused)(holdout=False), vane, bias)
+        moved = float(np.sqrt(np.mean((again.alpha - fused.alpha) ** 2)))
+        fused = again
+        if moved < FUSION_TOLERANCE_RAD:
+            break
+    return fit_with(fused), fused
 
 
 def refit_with_fusion(
