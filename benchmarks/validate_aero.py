@@ -26,7 +26,8 @@ standard deviation below 0.1°, the recorder's noise and 13-bit steps).
   (:mod:`turbenv.estimate.jackknife`); ``identified``: every compared derivative has 2 se within 20 % (and, for
   the α derivatives of a record fitted without the instrument, a C_Z model R² of at least 0.8: the jackknife's
   reliability bound), i.e. the record itself says its derivatives are determined to the accuracy asked;
-  ``within_20pct_identified`` is ``within_20pct`` over the identified derivatives only.
+  ``within_20pct_identified`` is ``within_20pct`` over the identified derivatives only, ``*_identified`` says
+  which those are.
 
 ``q_reliability`` is the partial reliability ratio of the C_m model's pitch-rate regressor
 (:mod:`turbenv.estimate.reliability`); below 0.8 the C_m derivatives are not called identified.
@@ -34,9 +35,12 @@ standard deviation below 0.1°, the recorder's noise and 13-bit steps).
 ``--models A320,B747,MD11,787-8`` flies instead the five flights per aircraft of ``validate_models.py`` (each at
 its own cruise condition; the derivatives are JSBSim's for that aircraft and trim). ``--seed-offset K`` flies the
 validation flights with their seeds plus K (other turbulence, doublets and noise in the same settings: flights
-that no choice of the identification was made on; the shipped flight is then left out).
+that no choice of the identification was made on; the shipped flight is then left out). ``--anti-alias`` flies
+them with the recorder's ideal anti-alias filter (:func:`turbenv.synth.recorder.anti_aliased`; the shipped
+flight is then left out): how much of each error the channels' aliasing makes.
 
     python benchmarks/validate_aero.py [-o TABLE.md] [--only N] [--single-pass] [--models A320,...] [--seed-offset K]
+                                       [--anti-alias]
 """
 
 from __future__ import annotations
@@ -112,7 +116,8 @@ def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
         kept = []
         for (ours, _), e in zip(DERIVATIVES, errors, strict=True):
             row[f"{ours}_jk_pct"] = 100.0 * spread[ours].relative_se if np.isfinite(e) else float("nan")
-            if np.isfinite(e) and spread[ours].identified():
+            row[f"{ours}_identified"] = bool(np.isfinite(e) and spread[ours].identified())
+            if row[f"{ours}_identified"]:
                 kept.append(e)
         row["identified"] = len(kept) == sum(np.isfinite(e) for e in errors)
         row["within_20pct_identified"] = all(abs(e) <= 20.0 for e in kept)
@@ -120,9 +125,9 @@ def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
 
 
 def run(only: int | None = None, single_pass: bool = False, models: list[str] | None = None,
-        seed_offset: int = 0) -> pd.DataFrame:
+        seed_offset: int = 0, anti_alias: bool = False) -> pd.DataFrame:
     """One row for the shipped flight, then one per validation flight (or per flight of each of ``models``; with
-    a ``seed_offset``, the validation flights' seeds plus it and no shipped flight)."""
+    a ``seed_offset`` or ``anti_alias``, the validation flights' seeds plus the offset and no shipped flight)."""
     from turbenv.synth import fly, write_flight
 
     if models:
@@ -137,7 +142,7 @@ def run(only: int | None = None, single_pass: bool = False, models: list[str] | 
             cases += [(f"{model} {name}", scenario, SEED_BASE[model] + offset, {**condition, **options})
                       for name, scenario, offset, options in FLIGHTS]
         rows = []
-    elif seed_offset:
+    elif seed_offset or anti_alias:
         cases = [(name, scenario, seed + seed_offset, options) for name, scenario, seed, options in VALIDATION_FLIGHTS]
         rows = []
     else:
@@ -148,7 +153,7 @@ def run(only: int | None = None, single_pass: bool = False, models: list[str] | 
         t0 = time.perf_counter()
         with tempfile.TemporaryDirectory() as tmp, warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            write_flight(fly(scenario, seed, **options), Path(tmp))
+            write_flight(fly(scenario, seed, anti_alias=anti_alias, **options), Path(tmp))
             rows.append({"flight": name, "seed": seed, **flight_row(Path(tmp), single_pass)})
         print(f"{name}: {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
     table = pd.DataFrame(rows)
@@ -164,8 +169,10 @@ def main() -> None:
     parser.add_argument("--single-pass", action="store_true", help="least squares on the vane's α alone")
     parser.add_argument("--models", default=None, help="comma-separated JSBSim models (validate_models.py's flights)")
     parser.add_argument("--seed-offset", type=int, default=0, help="fly the validation flights with seeds + K")
+    parser.add_argument("--anti-alias", action="store_true", help="the recorder's ideal anti-alias filter on")
     args = parser.parse_args()
-    table = run(args.only, args.single_pass, args.models.split(",") if args.models else None, args.seed_offset)
+    table = run(args.only, args.single_pass, args.models.split(",") if args.models else None, args.seed_offset,
+                args.anti_alias)
     text = markdown_table(table, digits=3)
     print(text)
     if args.output:

@@ -22,6 +22,7 @@ import click
 @click.option("--mach", type=float, default=0.78, show_default=True, help="Trim Mach number.")
 @click.option("--heading", "heading_deg", type=float, default=90.0, show_default=True, help="Heading, deg true.")
 @click.option("--model", default="737", show_default=True, help="JSBSim aircraft: 737, A320, B747, 787-8 or MD11.")
+@click.option("--anti-alias", is_flag=True, help="Low-pass each channel before sampling it (ideal, zero phase).")
 @click.option("--truth-rate", type=click.Choice(["40", "20"]), default="40", show_default=True, help="truth.csv, Hz.")
 def synth(
     scenario: str,
@@ -40,6 +41,7 @@ def synth(
     mach: float,
     heading_deg: float,
     model: str,
+    anti_alias: bool,
     truth_rate: str,
 ) -> None:
     """Simulate a synthetic FDR flight (the independent truth) and write it to OUT."""
@@ -70,6 +72,7 @@ def synth(
             mach=mach,
             heading_deg=heading_deg,
             model=model,
+            anti_alias=anti_alias,
             progress=bar.update,
         )
     paths = write_flight(flight, out_dir, truth_rate_hz=float(truth_rate))

@@ -128,6 +128,7 @@ def fly(
     mach: float = 0.78,
     heading_deg: float = 90.0,
     model: str = "737",
+    anti_alias: bool = False,
     progress: Callable[[float], None] | None = None,
 ) -> SynthFlight:
     """Simulate ``scenario`` with ``seed`` and record it (module text).
@@ -156,6 +157,9 @@ def fly(
         Trim condition.
     model
         The JSBSim aircraft, a key of :data:`~turbenv.synth.models.MODELS` (the autopilot's gains are the 737's).
+    anti_alias
+        Low-pass every channel before it is sampled (an ideal, zero-phase anti-alias filter:
+        :func:`~turbenv.synth.recorder.anti_aliased`); off by default, as in a recorder that samples exact values.
     progress
         Called with the simulated seconds advanced, about once per simulated second.
     """
@@ -169,7 +173,7 @@ def fly(
     options = dict(
         duration_s=duration, aoa_rate_hz=aoa_rate_hz, stick_fixed=stick_fixed, vane_bias_deg=vane_bias_deg,
         accel_bias_g=list(accel_bias_g), noise=noise, quantize=quantize, rates=rates, severity=severity,
-        altitude_ft=altitude_ft, mach=mach, heading_deg=heading_deg,
+        altitude_ft=altitude_ft, mach=mach, heading_deg=heading_deg, anti_alias=anti_alias,
     )  # fmt: skip
     dt = 1.0 / SIM_RATE_HZ
     altitude_m = altitude_ft * FT
@@ -209,7 +213,7 @@ def fly(
     specs = channel_specs(aoa_rate_hz=aoa_rate_hz, rates=rates, n_engines=aircraft.engine_count)
     fdr = record_fdr(
         internal, duration, horizon, specs, seed, noise=noise, quantize=quantize, vane_bias_deg=vane_bias_deg,
-        accel_bias_g=accel_bias_g,
+        accel_bias_g=accel_bias_g, anti_alias=anti_alias,
     )  # fmt: skip
     meta = {
         "scenario": scenario,
@@ -249,8 +253,8 @@ def synth_command(flight: SynthFlight, out_dir: str | Path, truth_rate_hz: float
         parts += ["--heading", f"{o['heading_deg']:g}"]
     if any(o["accel_bias_g"]):
         parts += ["--accel-bias", *(f"{b:g}" for b in o["accel_bias_g"])]
-    for key, flag in (("stick_fixed", "--stick-fixed"), ("rates", "--rates")):
-        if o[key]:
+    for key, flag in (("stick_fixed", "--stick-fixed"), ("rates", "--rates"), ("anti_alias", "--anti-alias")):
+        if o.get(key):
             parts.append(flag)
     for key, flag in (("noise", "--no-noise"), ("quantize", "--no-quantize")):
         if not o[key]:

@@ -11,6 +11,14 @@ and the column name; drawn over the scenario horizon so that a shorter flight is
 directions are wrapped into [0, 360) after quantisation. The FDR CSV has one row per 8 Hz tick and an empty
 field wherever a slower channel has no sample (``fdr-format.md``).
 
+``anti_alias=True`` (off by default, and off in every validation table) first low-passes each source column at
+:data:`ANTI_ALIAS_FRACTION` of the channel's rate (4th-order Butterworth, run forward and backward: zero phase),
+an *ideal* anti-alias filter that no recorder has (a real one lags). It is there to measure how much of an
+estimate's error the sampling's aliasing makes: turbulence puts α, n_z and the moments' content above the
+channels' Nyquist frequencies, and the pitch attitude, whose high frequencies are weak, carries almost none of
+it into the pitching-moment target (README, "Fuzzy models on the validation flights"). Filtered over the
+whole record, the last second of such a flight depends on the record's length.
+
 Rates: nz 8 Hz; nx, ny, pitch, roll, aoa, elevator, aileron, rudder 4 Hz (aoa optionally 1 Hz); air data,
 heading, engine, weight and navigation channels 1 Hz; body rates 8 Hz when enabled. :func:`channel_specs`
 lists the noise and resolution of each (typical FDR word resolutions, e.g. 360/2048 deg for the vane).
@@ -24,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy.signal import butter, sosfiltfilt
 
 BASE_RATE_HZ = 8.0
 INTERNAL_RATE_HZ = 40.0
@@ -31,6 +40,7 @@ TICK = 1.0 / BASE_RATE_HZ
 _ANGLE_11BIT = 360.0 / 2048.0  # 0.17578125 deg
 _ANGLE_12BIT = 360.0 / 4096.0  # 0.087890625 deg
 _ANGLE_13BIT = 360.0 / 8192.0  # 0.0439453125 deg
+ANTI_ALIAS_FRACTION = 0.4  # the ideal anti-alias filter's cutoff, times the channel's rate (0.8 of its Nyquist)
 
 
 @dataclass(frozen=True)
@@ -101,6 +111,16 @@ def _noise_stream(seed: int, column: str) -> np.random.Generator:
     return np.random.default_rng([seed, 3, zlib.crc32(column.encode())])
 
 
+def anti_aliased(x: np.ndarray, rate_hz: float, wrap_deg: bool = False) -> np.ndarray:
+    """A 40 Hz column low-passed at :data:`ANTI_ALIAS_FRACTION` x ``rate_hz``, zero phase (unwrapped first when
+    ``wrap_deg``: a heading through 360)."""
+    x = np.unwrap(x, period=360.0) if wrap_deg else np.asarray(x, dtype=float)
+    cutoff = ANTI_ALIAS_FRACTION * rate_hz
+    if cutoff >= 0.5 * INTERNAL_RATE_HZ:
+        return x
+    return sosfiltfilt(butter(4, cutoff, fs=INTERNAL_RATE_HZ, output="sos"), x)
+
+
 def record_fdr(
     internal: pd.DataFrame,
     duration_s: float,
@@ -112,17 +132,22 @@ def record_fdr(
     quantize: bool = True,
     vane_bias_deg: float = 0.0,
     accel_bias_g: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    anti_alias: bool = False,
 ) -> pd.DataFrame:
     """The FDR table on the 8 Hz base clock (NaN where a channel has no sample) from the 40 Hz ``internal`` table.
 
-    ``internal`` must have ``time_s`` at exactly ``k / 40`` s and the ``source`` columns of ``specs``.
+    ``internal`` must have ``time_s`` at exactly ``k / 40`` s and the ``source`` columns of ``specs``;
+    ``anti_alias``: each source low-passed before it is sampled (:func:`anti_aliased`, module text).
     """
     biases = {"vane": vane_bias_deg, "nx": accel_bias_g[0], "ny": accel_bias_g[1], "nz": accel_bias_g[2]}
     n_rows = int(np.floor(duration_s * BASE_RATE_HZ + 1e-9)) + 1
     table = {"time_s": np.arange(n_rows) / BASE_RATE_HZ}
     for spec in specs:
         t = _sample_times(spec, duration_s)
-        value = internal[spec.source].to_numpy()[np.rint(t * INTERNAL_RATE_HZ).astype(int)]
+        source = internal[spec.source].to_numpy()
+        if anti_alias:
+            source = anti_aliased(source, spec.rate_hz, spec.wrap_deg)
+        value = source[np.rint(t * INTERNAL_RATE_HZ).astype(int)]
         value = value + biases.get(spec.bias, 0.0)
         if noise and spec.noise > 0.0:
             n_horizon = _sample_times(spec, horizon_s).size
