@@ -151,7 +151,8 @@ def derivatives(native: TurbulencePlungeEnv, jsbsim: TurbulencePlungeJSBSimEnv) 
     """(native, JSBSim) derivatives at each plant's trim: static ones per rad, pitch damping per (rad/s · c̄/2V).
 
     Native: the quasi-steady fuzzy models by central differences (its α̇ input is frozen: Cm_α̇ = 0). JSBSim:
-    :func:`turbenv.synth.jsbsim_derivatives` on a plant trimmed at the env's condition, and the XML constants.
+    :func:`turbenv.synth.jsbsim_derivatives` on a plant trimmed at the env's condition (C_mα static and as flown,
+    with the kinematic α̇ that a quasi-steady model of flight data folds into it), and the XML constants.
     """
     from turbenv.aero.aerodynamics import ALL_INPUTS
     from turbenv.synth import JsbsimPlant, jsbsim_derivatives
@@ -168,6 +169,7 @@ def derivatives(native: TurbulencePlungeEnv, jsbsim: TurbulencePlungeJSBSimEnv) 
         ref = jsbsim_derivatives(plant)
     damping = jsbsim_pitch_damping()
     return {"CL_alpha": (mine["CL_alpha"], ref.CL_alpha), "Cm_alpha": (mine["Cm_alpha"], ref.Cm_alpha),
+            "Cm_alpha as flown": (mine["Cm_alpha"], ref.Cm_alpha_motion),
             "CL_de": (float(cl_de), ref.CL_de), "Cm_de": (mine["Cm_elev"], ref.Cm_de),
             "Cm_q": (mine["Cm_q"] * per_rate, damping["Cm_q"]),
             "Cm_alphadot": (float(aero.derivative("Cm", "alpha_dot", point)[0]) * per_rate, damping["Cm_alphadot"])}
@@ -207,7 +209,7 @@ def plot(path: str, histories: dict[str, Any], steps: dict[str, Any]) -> None:
 
 
 def main() -> None:
-    from bench_env import steps_per_second
+    from _common import best_rate, random_actions, step_loop  # the benchmarks' shared random-action loop
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--plot", help="write strip charts to this PNG")
@@ -220,9 +222,9 @@ def main() -> None:
     record = pd.read_csv(DEFAULT_WIND, nrows=1)
     if {"tas_mps", "alt_ft_model"} <= set(record.columns):
         print(f"wind record at its start: TAS {record.tas_mps[0]:.3f} m/s, altitude {record.alt_ft_model[0]:.1f} ft")
-    print(f"\n{'derivative':11s} {'native':>9s} {'JSBSim':>9s} {'ratio':>7s}")
+    print(f"\n{'derivative':17s} {'native':>9s} {'JSBSim':>9s} {'ratio':>7s}")
     for name, (a, b) in derivatives(native, jsbsim).items():
-        print(f"{name:11s} {a:9.4f} {b:9.4f} {a / b if b else float('nan'):7.3f}")
+        print(f"{name:17s} {a:9.4f} {b:9.4f} {a / b if b else float('nan'):7.3f}")
     fid, histories = fidelity(native, jsbsim)
     print(f"\nstick fixed, {DEFAULT_WIND.name}, {fid.duration_s:.0f} s: correlation {fid.correlation:.4f}; "
           f"peak |Δn_z| native {fid.peak_native:.4f} g, JSBSim {fid.peak_jsbsim:.4f} g "
@@ -239,7 +241,8 @@ def main() -> None:
     print()
     for env_id in ("turbenv/TurbulencePlunge-v0", "turbenv/TurbulencePlunge-JSBSim-v0"):
         env = gymnasium.make(env_id)
-        print(f"{env_id:36s} {steps_per_second(env, args.steps, 2):8.0f} steps/s")
+        rate = best_rate(step_loop(env, random_actions(env.action_space, args.steps)), 2)
+        print(f"{env_id:36s} {rate:8.0f} steps/s")
         env.close()
     if args.plot:
         plot(args.plot, histories, steps)
