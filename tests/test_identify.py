@@ -87,6 +87,17 @@ def test_a_left_out_time_block_leaves_its_rows_out(rec) -> None:
     assert "40-80 s left out" in part.metadata["training"]
 
 
+def test_one_model_alone_is_the_full_fits_model(rec) -> None:
+    """The fusion's intermediate passes fit C_Z alone: the same model as in a fit of all six, and no others."""
+    alpha = smooth_channel(rec.record["aoa"], lam=0.0)(rec.t)
+    full = fit_aerodynamics(rec, holdout=False, alpha_instrument=alpha)
+    alone = fit_aerodynamics(rec, holdout=False, alpha_instrument=alpha, only=("CZ",))
+    train, _ = identification_frame(rec)
+    np.testing.assert_array_equal(alone.coefficient("CZ", train), full.coefficient("CZ", train))
+    assert set(alone.models) == {"CZ"} and "q_reliability" not in alone.metadata
+    assert "q_reliability" in full.metadata
+
+
 def test_models_without_a_hold_out_save_and_load(rec, tmp_path: Path) -> None:
     """Scores that were not measured (NaN) are written as null and come back as NaN."""
     from turbenv.aero.aerodynamics import FuzzyAerodynamics

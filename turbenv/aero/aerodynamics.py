@@ -112,6 +112,7 @@ class FuzzyAerodynamics:
         reference: pd.DataFrame | Mapping[str, pd.DataFrame] | None = None,
         instruments: pd.DataFrame | Mapping[str, pd.DataFrame] | None = None,
         drifting: tuple[str, ...] = (),
+        only: tuple[str, ...] | None = None,
     ) -> FuzzyAerodynamics:
         """Fit the six models on ``frame`` (columns :data:`ALL_INPUTS` and the coefficients), rows ``rows``.
 
@@ -129,6 +130,9 @@ class FuzzyAerodynamics:
         ``reference`` and ``instruments`` may instead map every coefficient name to its own frame (models
         identified on different rows or with differently filtered data). ``drifting``: the coefficients whose
         data carry a slow drift the model must not explain (:func:`drift_basis` of the frame's ``time_s``).
+        ``only``: fit these coefficients alone (each model is fitted on its own, so they come out as in a full
+        fit); the result then answers :meth:`coefficient` and :meth:`derivative` for them only -- for an
+        intermediate pass that needs one model, not for saving.
         """
 
         def own(x: Any, coef: str) -> Any:
@@ -137,6 +141,8 @@ class FuzzyAerodynamics:
 
         models, scores, frozen = {}, {}, {}
         for coef, names in COEFFICIENTS.items():
+            if only is not None and coef not in only:
+                continue
             data, reference_c, instruments_c = own(frame, coef), own(reference, coef), own(instruments, coef)
             X = inputs_matrix(data, names)
             y = data[coef].to_numpy()

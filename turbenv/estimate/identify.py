@@ -160,6 +160,7 @@ def fit_aerodynamics(
     reference: dict[str, np.ndarray] | None = None,
     alpha_instrument: np.ndarray | None = None,
     exclude_s: tuple[float, float] | None = None,
+    only: tuple[str, ...] | None = None,
 ) -> FuzzyAerodynamics:
     """The six fuzzy models of a reconstruction; ``alpha`` (e.g. the fused α) gives α̇ and k₁ when given.
 
@@ -170,6 +171,8 @@ def fit_aerodynamics(
     base clock; e.g. :attr:`turbenv.estimate.alpha.FusedAlpha.alpha_lift`, α from the normal force alone) fits
     by instrumental variables against the vane's noise (:func:`instrument_frame`). ``exclude_s = (t0, t1)``
     leaves the training rows with t0 <= t < t1 out (a time block, for :mod:`turbenv.estimate.jackknife`).
+    ``only``: fit these models alone (:meth:`FuzzyAerodynamics.fit_frame`; no pitch-rate reliability unless C_m
+    is among them).
     """
     from turbenv.aircraft.loader import aircraft_to_dict
 
@@ -183,6 +186,8 @@ def fit_aerodynamics(
         fused_frame, how_f = identification_frame(rec, alpha, own_alpha=True)
         frames.update({c: (fused_frame, treatment(rec, own_alpha=True)) for c in COEFFICIENTS if c != "CZ"})
         how = f"C_Z: {how}; the others: {how_f}"
+    if only is not None:
+        frames = {c: frames[c] for c in only}
     fr = rec.frame
     meta = {
         "aircraft": aircraft_to_dict(rec.aircraft),
@@ -199,7 +204,8 @@ def fit_aerodynamics(
         inst = {c: instrument_frame(rec, f, alpha_instrument, t) for c, (f, t) in frames.items()}
         meta["training"] += "; instrumental variables: α from the normal force as the vane's instrument"
     if exclude_s is None:  # of the whole record's rows (a jackknife block's fit has no use for it)
-        meta["q_reliability"] = rate_reliability(rec, *frames["Cm"])
+        if "Cm" in frames:
+            meta["q_reliability"] = rate_reliability(rec, *frames["Cm"])
     else:
         t0, t1 = exclude_s
         frames = {c: (_outside(rec, f, t0, t1), t) for c, (f, t) in frames.items()}
@@ -208,7 +214,7 @@ def fit_aerodynamics(
         meta["training"] += f"; rows of {t0:g}-{t1:g} s left out"
     return FuzzyAerodynamics.fit_frame({c: f for c, (f, _) in frames.items()}, None, n_alpha_mf=n_alpha_mf,
                                        metadata=meta, quasi_steady=quasi_steady, holdout=holdout, reference=ref,
-                                       instruments=inst, drifting=DRIFTING)
+                                       instruments=inst, drifting=DRIFTING, only=only)
 
 
 def _outside(rec: Reconstruction, frame: pd.DataFrame, t0: float, t1: float) -> pd.DataFrame:
@@ -244,7 +250,7 @@ def fusion_fitter(rec: Reconstruction, first: FuzzyAerodynamics, n_alpha_mf: int
 
     fused, _ = best_fusion(rec.frame, first, vane, bias)
     for _ in range(MAX_FUSIONS - 1):
-        again, _ = best_fusion(rec.frame, fit_with(fused)(holdout=False), vane, bias)
+        again, _ = best_fusion(rec.frame, fit_with(fused)(holdout=False, only=("CZ",)), vane, bias)
         moved = float(np.sqrt(np.mean((again.alpha - fused.alpha) ** 2)))
         fused = again
         if moved < FUSION_TOLERANCE_RAD:
