@@ -24,7 +24,7 @@ are subtracted (read from their own properties). Without the repeated evaluation
 negative (the induced-drag slope acts on the 1.5 m vertical offset of the aerodynamic reference point above
 the CG). The plant's wind and controls are restored and re-evaluated afterwards.
 
-``C_m_alpha_motion`` and ``C_m_de_motion`` keep the alpha-dot terms: the derivatives *as flown*, at fixed pitch
+``Cm_alpha_motion`` and ``Cm_de_motion`` keep the alpha-dot terms: the derivatives *as flown*, at fixed pitch
 rate with the alpha-dot that the perturbation's own accelerations give. JSBSim's alpha-dot
 (``aero/alphadot-rad_sec``) is the kinematic one, made from the body accelerations, so along any flight it is
 fixed by alpha, q and the controls through the normal force (d(alpha-dot)/d(alpha) = -q S (C_L_alpha + C_D) /
@@ -158,8 +158,8 @@ def _coefficients(plant: JsbsimPlant, alphadot_terms: list[str]) -> tuple[float,
 
 
 def jsbsim_derivatives(plant: JsbsimPlant, dalpha_rad: float = 0.005, delevator_rad: float = 0.003) -> AeroDerivatives:
-    """``C_L_alpha``, ``C_m_alpha``, ``C_L_de``, ``C_m_de`` and the as-flown ``C_m_alpha_motion``,
-    ``C_m_de_motion`` (per rad) of the model at the plant's current state.
+    """``C_L_alpha``, ``C_m_alpha``, ``C_L_de``, ``C_m_de`` and the as-flown ``Cm_alpha_motion``,
+    ``Cm_de_motion`` (per rad) of the model at the plant's current state.
 
     Each perturbed condition is evaluated three times (module text): the model's induced drag uses the lift of
     the previous evaluation (``aero/cl-squared``); the alpha-dot the later evaluations see (from the previous
