@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from turbenv.estimate.alpha import LinearNormalForce, best_fusion, fuse_alpha
+from turbenv.estimate.alpha import LinearNormalForce, best_fusion, fuse_alpha, linear_fusion
 from turbenv.fdr.record import Channel
 
 CZ0, CZA, CZE = -0.40, -4.3, -0.35  # C_Z at trim, per rad of α, per rad of elevator
@@ -64,3 +64,14 @@ def test_best_fusion_prefers_the_model_that_predicts_left_out_vane_samples() -> 
     flat = fuse_alpha(frame, _FlatModel(), vane, 0.01)
     assert source == "linear" and fused.gcv_rms < flat.gcv_rms
     assert np.sqrt(np.mean((fused.alpha - alpha) ** 2)) < np.sqrt(np.mean((flat.alpha - alpha) ** 2))
+
+
+def test_a_linear_fusion_made_before_is_the_one_best_fusion_makes() -> None:
+    """The fusion's rounds reuse the linear fusion (it depends on no fitted model): the same choice, the same α."""
+    frame, vane, _ = _flight(vane_hz=4.0)
+    made, source = best_fusion(frame, _FlatModel(), vane, 0.01)  # type: ignore[arg-type]
+    reused, source_again = best_fusion(frame, _FlatModel(), vane, 0.01, linear_fusion(frame, vane, 0.01))  # type: ignore[arg-type]
+    assert source == source_again == "linear"
+    np.testing.assert_array_equal(reused.alpha, made.alpha)
+    flat = frame.assign(CZ=CZ0 + 0.0 * frame["CZ"])  # no lift slope: no linear fusion to offer
+    assert linear_fusion(flat, vane, 0.01) is None

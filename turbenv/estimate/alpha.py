@@ -86,19 +86,27 @@ class LinearNormalForce:
             raise ValueError(f"LinearNormalForce models C_Z only, not {name}")
 
 
+def linear_fusion(frame: pd.DataFrame, vane: Channel, vane_bias: float) -> FusedAlpha | None:
+    """The fusion through :class:`LinearNormalForce`, or None where its lift slope is not that of attached flow
+    (C_Zα < -0.5 per rad, the Newton guard of :func:`fuse_alpha`). It depends on the frame's α, q, δe, Mach and
+    C_Z and the vane only, not on any fitted model."""
+    model = LinearNormalForce(frame, vane, vane_bias)
+    return fuse_alpha(frame, model, vane, vane_bias) if model.coef[1] < -0.5 else None
+
+
 def best_fusion(
-    frame: pd.DataFrame, aero: NormalForceModel, vane: Channel, vane_bias: float
+    frame: pd.DataFrame, aero: NormalForceModel, vane: Channel, vane_bias: float, linear: FusedAlpha | None = None
 ) -> tuple[FusedAlpha, str]:
     """The fusion through the fuzzy C_Z or through :class:`LinearNormalForce`, whichever has the lower GCV.
 
-    Returns the fusion and which model made it (``"fuzzy"`` or ``"linear"``). The linear model is tried only
-    when its lift slope is that of attached flow (C_Zα < -0.5 per rad, the Newton guard of :func:`fuse_alpha`).
+    Returns the fusion and which model made it (``"fuzzy"`` or ``"linear"``). ``linear``: the
+    :func:`linear_fusion` of the same frame and vane when it has been made already (made here if None).
     """
     fuzzy = fuse_alpha(frame, aero, vane, vane_bias)
-    linear_model = LinearNormalForce(frame, vane, vane_bias)
-    if not linear_model.coef[1] < -0.5:
+    if linear is None:
+        linear = linear_fusion(frame, vane, vane_bias)
+    if linear is None:
         return fuzzy, "fuzzy"
-    linear = fuse_alpha(frame, linear_model, vane, vane_bias)
     return (linear, "linear") if linear.gcv_rms < fuzzy.gcv_rms else (fuzzy, "fuzzy")
 
 

@@ -45,7 +45,7 @@ import numpy as np
 import pandas as pd
 
 from turbenv.aero.aerodynamics import ALL_INPUTS, COEFFICIENTS, FuzzyAerodynamics
-from turbenv.estimate.alpha import FusedAlpha, best_fusion
+from turbenv.estimate.alpha import FusedAlpha, best_fusion, linear_fusion
 from turbenv.estimate.kinematics import reduced_frequency
 from turbenv.estimate.reconstruct import Reconstruction
 from turbenv.estimate.reliability import rate_reliability
@@ -248,9 +248,10 @@ def fusion_fitter(rec: Reconstruction, first: FuzzyAerodynamics, n_alpha_mf: int
         return partial(fit_aerodynamics, rec, n_alpha_mf, alpha=fusion.alpha, quasi_steady=quasi_steady,
                        alpha_instrument=fusion.alpha_lift)
 
-    fused, _ = best_fusion(rec.frame, first, vane, bias)
+    linear = linear_fusion(rec.frame, vane, bias)  # the same in every round: made once
+    fused, _ = best_fusion(rec.frame, first, vane, bias, linear)
     for _ in range(MAX_FUSIONS - 1):
-        again, _ = best_fusion(rec.frame, fit_with(fused)(holdout=False, only=("CZ",)), vane, bias)
+        again, _ = best_fusion(rec.frame, fit_with(fused)(holdout=False, only=("CZ",)), vane, bias, linear)
         moved = float(np.sqrt(np.mean((again.alpha - fused.alpha) ** 2)))
         fused = again
         if moved < FUSION_TOLERANCE_RAD:
