@@ -37,7 +37,8 @@ its own cruise condition; the derivatives are JSBSim's for that aircraft and tri
 validation flights with their seeds plus K (other turbulence, doublets and noise in the same settings: flights
 that no choice of the identification was made on; the shipped flight is then left out). ``--anti-alias`` flies
 them with the recorder's ideal anti-alias filter (:func:`turbenv.synth.recorder.anti_aliased`; the shipped
-flight is then left out): how much of each error the channels' aliasing makes.
+flight is then left out): how much of each error the channels' aliasing makes. Its rows with a 1 Hz vane are not
+comparable (the filter smooths such a vane at 0.4 Hz, and their identification takes its samples as instantaneous).
 
     python benchmarks/validate_aero.py [-o TABLE.md] [--only N] [--single-pass] [--models A320,...] [--seed-offset K]
                                        [--anti-alias]
