@@ -109,3 +109,26 @@ def test_models_without_a_hold_out_save_and_load(rec, tmp_path: Path) -> None:
     assert np.isnan(back.scores["CZ"]["r2_test"]) and back.scores["CZ"]["r2_train"] == aero.scores["CZ"]["r2_train"]
     train, _ = identification_frame(rec)
     np.testing.assert_array_equal(back.coefficient("Cm", train), aero.coefficient("Cm", train))
+
+
+def test_row_weights_reach_only_their_model(rec) -> None:
+    """``fit_frame(weights=)``: uniform weights change nothing (the fit is a weighted mean), uneven ones change
+    the weighted model and no other; the identification reports the C_m model's weights."""
+    from turbenv.aero.aerodynamics import FuzzyAerodynamics
+
+    train, _ = identification_frame(rec)
+    n = len(train)
+
+    def fit(weights: dict[str, np.ndarray] | None) -> FuzzyAerodynamics:
+        return FuzzyAerodynamics.fit_frame(train, quasi_steady=True, holdout=False, weights=weights,
+                                           only=("CZ", "Cm"))
+
+    plain = fit(None)
+    uniform = fit({"Cm": np.full(n, 0.3)})
+    uneven = fit({"Cm": np.linspace(0.05, 1.0, n)})
+    for coef in ("CZ", "Cm"):
+        np.testing.assert_allclose(uniform.coefficient(coef, train), plain.coefficient(coef, train), atol=1e-10)
+    np.testing.assert_array_equal(uneven.coefficient("CZ", train), plain.coefficient("CZ", train))
+    assert np.max(np.abs(uneven.coefficient("Cm", train) - plain.coefficient("Cm", train))) > 1e-6
+    weights = fit_aerodynamics(rec, quasi_steady=True, holdout=False).metadata["row_weights"]["Cm"]
+    assert 0.0 < weights["mean"] <= 1.0 and 0.0 <= weights["below_half"] <= 1.0

@@ -1,31 +1,34 @@
 """turbenv.estimate.reliability: the noise of the C_m model's pitch rate, measured against a JSBSim flight recorded
-twice -- with the recorder's noise and without it -- whose difference is that noise exactly."""
+twice -- with the recorder's noise and without it -- whose difference is that noise exactly; and the row weights
+it gives the C_m fit, on a made-up record and on a JSBSim gust with a long calm after it."""
 
 from __future__ import annotations
 
+import json
 import warnings
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
+import pandas as pd
 import pytest
 
-pytest.importorskip("jsbsim")
-
 from turbenv.aircraft import load_aircraft
-from turbenv.estimate.identify import fit_aerodynamics, identification_frame, treatment
+from turbenv.estimate import identify, reliability
+from turbenv.estimate.identify import Treatment, fit_aerodynamics, identification_frame, treatment
 from turbenv.estimate.reconstruct import Reconstruction, reconstruct
-from turbenv.estimate.reliability import rate_noise_variance, rate_reliability
+from turbenv.estimate.reliability import excitation_weights, rate_noise_variance, rate_reliability
 from turbenv.fdr import read_fdr
 
-pytestmark = pytest.mark.jsbsim
 
-
-def _flown(tmp: Path, **options: object) -> Reconstruction:
+def _flown(tmp: Path, scenario: str = "dryden", seed: int = 52, duration_s: float = 150.0,
+           **options: object) -> Reconstruction:
+    pytest.importorskip("jsbsim")
     from turbenv.synth import fly, write_flight
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        write_flight(fly("dryden", 52, duration_s=150.0, **options), tmp)
+        write_flight(fly(scenario, seed, duration_s=duration_s, **options), tmp)
         return reconstruct(read_fdr(tmp / "fdr.csv"), load_aircraft(tmp / "aircraft.json"))
 
 
@@ -35,6 +38,23 @@ def flights(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Reconstructio
             (("noisy", {}), ("clean", {"noise": False, "quantize": False}), ("gyros", {"rates": True}))}
 
 
+def test_excitation_weights_are_the_local_reliability_of_q(monkeypatch: pytest.MonkeyPatch) -> None:
+    """White noise of a known variance everywhere, a pitching oscillation in the middle third: the weights are
+    the floor in the calm (the noise alone), ``1 - noise / (noise + signal)`` where it pitches."""
+    rate_hz, noise_sd, amp = 8.0, 0.002, 0.006
+    t = np.arange(0.0, 600.0, 1.0 / rate_hz)
+    pitching = (t >= 200.0) & (t < 400.0)
+    q = np.random.default_rng(3).normal(0.0, noise_sd, t.size) + np.where(pitching, amp * np.sin(1.6 * t), 0.0)
+    monkeypatch.setattr(reliability, "rate_noise_variance", lambda rec, how: noise_sd**2)
+    rec = SimpleNamespace(t=t)
+    w = excitation_weights(rec, pd.DataFrame({"q": q}), Treatment(np.arange(t.size), None))  # type: ignore[arg-type]
+    lam = 1.0 - noise_sd**2 / (noise_sd**2 + amp**2 / 2)
+    inside, calm = (t >= 240.0) & (t < 360.0), (t < 160.0) | (t >= 440.0)
+    assert np.median(w[inside]) == pytest.approx(lam, abs=0.02)
+    assert np.median(w[calm]) < 0.1 and w.min() >= reliability.WEIGHT_FLOOR and w.max() <= 1.0
+
+
+@pytest.mark.jsbsim
 def test_the_pitch_rate_noise_is_what_the_recorder_put_in(flights) -> None:
     noisy, clean = flights["noisy"], flights["clean"]
     how = treatment(noisy)
@@ -42,6 +62,7 @@ def test_the_pitch_rate_noise_is_what_the_recorder_put_in(flights) -> None:
     assert rate_noise_variance(noisy, how) == pytest.approx(true, rel=0.25)
 
 
+@pytest.mark.jsbsim
 def test_without_gyros_the_pitch_rate_is_unreliable_and_with_them_it_is_not(flights) -> None:
     """Moderate turbulence under the autopilot: most of what the other regressors leave of the differentiated
     attitude is its noise; an 8 Hz gyro's noise is not differentiated. The identification reports it."""
@@ -49,7 +70,30 @@ def test_without_gyros_the_pitch_rate_is_unreliable_and_with_them_it_is_not(flig
     for name in ("noisy", "gyros"):
         rec = flights[name]
         frame, _ = identification_frame(rec)
-        lam[name] = rate_reliability(rec, frame, treatment(rec))
+        how = treatment(rec)
+        lam[name] = rate_reliability(rec, frame, how, excitation_weights(rec, frame, how))
         models = fit_aerodynamics(rec, quasi_steady=True, holdout=False)
         assert models.metadata["q_reliability"] == pytest.approx(lam[name])
     assert lam["noisy"] < 0.8 < lam["gyros"]
+
+
+@pytest.mark.jsbsim
+def test_weighting_the_pitching_rows_helps_the_gust_of_a_long_calm_record(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ten minutes with one 1-cos gust under the autopilot, no gyros: most rows' q is the attitude's noise, and the
+    unweighted C_m derivatives are attenuated (C_mα -38 %, C_mδe -39 % against JSBSim's as flown on this record).
+    Weighted by the local reliability of q both come nearer JSBSim's, and the weighted reliability is higher."""
+    rec = _flown(tmp_path, "one-minus-cosine", 41, 600.0)
+    truth = json.loads((tmp_path / "meta.json").read_text())["derivatives_per_rad"]
+    at = identify.trim_inputs(rec)
+    err, lam = {}, {}
+    for label, weighted in (("plain", ()), ("weighted", ("Cm",))):
+        monkeypatch.setattr(identify, "WEIGHTED", weighted)
+        models = identify.fit_two_pass(rec, quasi_steady=True, holdout=False)
+        d = models.stability_derivatives(at)
+        err[label] = (abs(d["Cm_alpha"][0] / truth["Cm_alpha_motion"] - 1),
+                      abs(d["Cm_elev"][0] / truth["Cm_de_motion"] - 1))
+        lam[label] = models.metadata["q_reliability"]
+    assert err["weighted"][0] < err["plain"][0] and err["weighted"][1] < err["plain"][1], err
+    assert lam["weighted"] > lam["plain"]

@@ -113,6 +113,7 @@ class FuzzyAerodynamics:
         instruments: pd.DataFrame | Mapping[str, pd.DataFrame] | None = None,
         drifting: tuple[str, ...] = (),
         only: tuple[str, ...] | None = None,
+        weights: Mapping[str, np.ndarray] | None = None,
     ) -> FuzzyAerodynamics:
         """Fit the six models on ``frame`` (columns :data:`ALL_INPUTS` and the coefficients), rows ``rows``.
 
@@ -132,7 +133,9 @@ class FuzzyAerodynamics:
         data carry a slow drift the model must not explain (:func:`drift_basis` of the frame's ``time_s``).
         ``only``: fit these coefficients alone (each model is fitted on its own, so they come out as in a full
         fit); the result then answers :meth:`coefficient` and :meth:`derivative` for them only -- for an
-        intermediate pass that needs one model, not for saving.
+        intermediate pass that needs one model, not for saving. ``weights``: coefficient name -> row weights of
+        that model's fit (rows as its frame; e.g. the C_m model's
+        :func:`~turbenv.estimate.reliability.excitation_weights`); the scores stay unweighted.
         """
 
         def own(x: Any, coef: str) -> Any:
@@ -156,11 +159,15 @@ class FuzzyAerodynamics:
                     frozen.setdefault(coef, {})[name] = round(float(min(vif[k], 1e12)), 1)
             ref = reference_c[coef].to_numpy() if reference_c is not None and coef in reference_c else None
             drift = drift_basis(data["time_s"].to_numpy()) if coef in drifting else None
+            w = None if weights is None or coef not in weights else np.asarray(weights[coef], dtype=float)
+            if w is not None and rows is not None:
+                w = w[rows]
             ho = (blocked_holdout(X, y, lambda names=names: _factory(names, n_alpha_mf, membership),
-                                  holdout_fraction=holdout_fraction, reference=ref, instruments=Z, nuisance=drift)
+                                  holdout_fraction=holdout_fraction, reference=ref, instruments=Z, nuisance=drift,
+                                  sample_weight=w)
                   if holdout
                   else dict.fromkeys(("r2_test", "r_test", "r2_test_reference", "r2_test_target_reference"), np.nan))
-            model = _factory(names, n_alpha_mf, membership).fit(X, y, instruments=Z, nuisance=drift)
+            model = _factory(names, n_alpha_mf, membership).fit(X, y, sample_weight=w, instruments=Z, nuisance=drift)
             scores[coef] = {"r2_train": float(model.r2(X, y)), "r2_test": float(ho["r2_test"]),
                             "r2_test_reference": float(ho["r2_test_reference"]),
                             "r2_test_target_reference": float(ho["r2_test_target_reference"]),

@@ -44,6 +44,7 @@ def blocked_holdout(
     reference: Any = None,
     instruments: ArrayLike | None = None,
     nuisance: Any = None,
+    sample_weight: Any = None,
 ) -> dict[str, Any]:
     """Fit on most of a time series and score on ``n_blocks`` contiguous held-out blocks.
 
@@ -54,8 +55,8 @@ def blocked_holdout(
     ``reference`` (optional, one value per row) is what ``y`` measures, without its measurement noise -- on a
     synthetic flight, the simulator's own coefficient treated like ``y``. The held-out predictions are then
     also scored against it (``r2_test_reference``): ``r2_test`` is bounded by the noise of ``y`` itself, this
-    one is not. ``instruments`` and ``nuisance`` (rows as ``X``) are passed to the model's ``fit``: the training
-    rows' part.
+    one is not. ``instruments``, ``nuisance`` and ``sample_weight`` (rows as ``X``) are passed to the model's
+    ``fit``: the training rows' part. The scores are unweighted.
 
     Returns
     -------
@@ -81,6 +82,8 @@ def blocked_holdout(
     inst = {} if instruments is None else {"instruments": rows(instruments, ~test)}
     if nuisance is not None:
         inst["nuisance"] = rows(nuisance, ~test)
+    if sample_weight is not None:
+        inst["sample_weight"] = rows(sample_weight, ~test)
     model = model_factory().fit(rows(X, ~test), rows(y, ~test), **inst)
     r2_train = model.r2(rows(X, ~test), rows(y, ~test))
     r2_test = model.r2(rows(X, test), rows(y, test))

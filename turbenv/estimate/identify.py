@@ -32,7 +32,9 @@ depend on the cutoff (README). And the C_m model is fitted with a slow drift of 
 it (:data:`DRIFTING`, :func:`turbenv.aero.aerodynamics.drift_basis`): the moment about the c.g. drifts as the
 c.g. moves with the fuel burned, the trim elevator drifts with it, and a model made to explain the drift by
 the elevator takes the trim's change for control power (C_mδe 6-18 % low on noise-free JSBSim flights, -12 to
-+1 % with the drift left out).
++1 % with the drift left out). Its rows are weighted by the local reliability of the pitch rate
+(:func:`turbenv.estimate.reliability.excitation_weights`, :data:`WEIGHTED`), so that the calm stretches of a
+long record, whose q is the attitude's noise alone, do not attenuate the derivatives.
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ from turbenv.aero.aerodynamics import ALL_INPUTS, COEFFICIENTS, FuzzyAerodynamic
 from turbenv.estimate.alpha import FusedAlpha, best_fusion, linear_fusion
 from turbenv.estimate.kinematics import reduced_frequency
 from turbenv.estimate.reconstruct import Reconstruction
-from turbenv.estimate.reliability import rate_reliability
+from turbenv.estimate.reliability import excitation_weights, rate_reliability
 from turbenv.estimate.timebase import smooth_channel
 from turbenv.estimate.validation import low_pass
 
@@ -59,6 +61,7 @@ FUSION_TOLERANCE_RAD = float(np.radians(0.001))  # RMS change of the fused α th
 MIN_RATE_FOR_FILTERED_FIT_HZ = 2.0
 EDGE_S = 2.0  # filter edge effects left out of the training rows
 DRIFTING: tuple[str, ...] = ("Cm",)  # about the c.g., which moves with the fuel burned (not recorded)
+WEIGHTED: tuple[str, ...] = ("Cm",)  # rows weighted by the local reliability of q (excitation_weights)
 
 
 def vane_rows(rec: Reconstruction) -> tuple[np.ndarray, np.ndarray]:
@@ -188,6 +191,9 @@ def fit_aerodynamics(
         how = f"C_Z: {how}; the others: {how_f}"
     if only is not None:
         frames = {c: frames[c] for c in only}
+    # weights of the whole record's rows, before a jackknife block is left out (a row's weight is its minute's)
+    weights = {c: pd.Series(excitation_weights(rec, *frames[c]), index=frames[c][0].index)
+               for c in WEIGHTED if c in frames}
     fr = rec.frame
     meta = {
         "aircraft": aircraft_to_dict(rec.aircraft),
@@ -203,18 +209,22 @@ def fit_aerodynamics(
     if alpha_instrument is not None:
         inst = {c: instrument_frame(rec, f, alpha_instrument, t) for c, (f, t) in frames.items()}
         meta["training"] += "; instrumental variables: α from the normal force as the vane's instrument"
+    meta["row_weights"] = {c: {"mean": round(float(w.mean()), 4), "below_half": round(float((w < 0.5).mean()), 4)}
+                           for c, w in weights.items()}
     if exclude_s is None:  # of the whole record's rows (a jackknife block's fit has no use for it)
         if "Cm" in frames:
-            meta["q_reliability"] = rate_reliability(rec, *frames["Cm"])
+            meta["q_reliability"] = rate_reliability(rec, *frames["Cm"], weights.get("Cm"))
     else:
         t0, t1 = exclude_s
         frames = {c: (_outside(rec, f, t0, t1), t) for c, (f, t) in frames.items()}
         ref = {c: _outside(rec, f, t0, t1) for c, f in ref.items()} if ref else None
         inst = {c: _outside(rec, f, t0, t1) for c, f in inst.items()} if inst else None
+        weights = {c: w.loc[frames[c][0].index] for c, w in weights.items()}
         meta["training"] += f"; rows of {t0:g}-{t1:g} s left out"
     return FuzzyAerodynamics.fit_frame({c: f for c, (f, _) in frames.items()}, None, n_alpha_mf=n_alpha_mf,
                                        metadata=meta, quasi_steady=quasi_steady, holdout=holdout, reference=ref,
-                                       instruments=inst, drifting=DRIFTING, only=only)
+                                       instruments=inst, drifting=DRIFTING, only=only,
+                                       weights={c: w.to_numpy() for c, w in weights.items()})
 
 
 def _outside(rec: Reconstruction, frame: pd.DataFrame, t0: float, t1: float) -> pd.DataFrame:

@@ -15,6 +15,14 @@ rows is measured, not assumed: white noise of the channel's own noise level
 not for a gyro) and the same filter as q.
 The roll and heading terms of q (``q = θ' cos φ + ψ' sin φ cos θ``) are left out: φ is small in the records
 this concerns, and only the pitch attitude enters at first order.
+
+The same ratio, taken locally, weights the C_m model's rows (:func:`excitation_weights`). A record with calm
+stretches -- a real FDR holds hours of cruise around minutes of turbulence -- puts rows into the fit whose q is
+the attitude's noise alone: they add to q's variance and nothing to its covariance with C_m, and attenuate C_mq
+(and the derivatives correlated with q) the more, the longer the calm. Weighting each row by the reliability of
+q over the minute around it lets the stretches that pitch the aircraft carry the fit; in stationary turbulence
+the weights are nearly uniform and change nothing. On the 20-minute JSBSim records of the README the C_mα and
+C_mδe of a single gust moved from -27 and -36 % to within 20 %.
 """
 
 from __future__ import annotations
@@ -24,6 +32,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pandas as pd
 from scipy.interpolate import make_interp_spline
+from scipy.ndimage import uniform_filter1d
 
 from turbenv.aero.aerodynamics import FREEZABLE, LONGITUDINAL_INPUTS, variance_inflation
 from turbenv.estimate.reconstruct import Reconstruction
@@ -34,6 +43,12 @@ if TYPE_CHECKING:
 
 QUASI_STEADY_INPUTS: tuple[str, ...] = tuple(n for n in LONGITUDINAL_INPUTS if n not in FREEZABLE)
 """The C_m model's regressors when its quasi-steady derivatives are fitted (the unsteady inputs frozen)."""
+EXCITATION_WINDOW_S = 60.0
+"""Span of the local reliability of q (:func:`excitation_weights`): many short periods (~4 s on a jet transport
+in cruise) and filter lengths, well inside the slow drift's 10 minutes
+(:data:`~turbenv.aero.aerodynamics.DRIFT_PERIOD_S`)."""
+WEIGHT_FLOOR = 0.05
+"""Least row weight: a calm stretch still counts a little, so that no cross-validation or jackknife block is empty."""
 
 
 def rate_noise_variance(rec: Reconstruction, how: Treatment, draws: int = 8, seed: int = 0) -> float:
@@ -52,13 +67,36 @@ def rate_noise_variance(rec: Reconstruction, how: Treatment, draws: int = 8, see
     return float(np.mean(var))
 
 
-def rate_reliability(rec: Reconstruction, frame: pd.DataFrame, how: Treatment) -> float:
+def rate_reliability(rec: Reconstruction, frame: pd.DataFrame, how: Treatment,
+                     weights: np.ndarray | None = None) -> float:
     """Partial reliability ratio of q among :data:`QUASI_STEADY_INPUTS` on an identification frame (module
-    docstring), in [0, 1]; ``how`` is the frame's ``Treatment``."""
+    docstring), in [0, 1]; ``how`` is the frame's ``Treatment``. With the fit's row ``weights`` the variances
+    are the weighted ones (the noise's is the same on every row)."""
     X = frame[list(QUASI_STEADY_INPUTS)].to_numpy(dtype=float)
+    w = np.ones(len(X)) if weights is None else np.asarray(weights, dtype=float)
     k = QUASI_STEADY_INPUTS.index("q")
-    var = float(X[:, k].var())
+    root = np.sqrt(w / w.mean())[:, None]
+    Xw = (X - np.average(X, axis=0, weights=w)) * root  # weighted moments as plain ones
+    var = float(np.mean(Xw[:, k] ** 2))
     if var <= 0.0:
         return 0.0
-    vif = float(variance_inflation(X)[k])
+    vif = float(variance_inflation(Xw)[k])
     return float(np.clip(1.0 - rate_noise_variance(rec, how) * vif / var, 0.0, 1.0))
+
+
+def excitation_weights(rec: Reconstruction, frame: pd.DataFrame, how: Treatment,
+                       window_s: float = EXCITATION_WINDOW_S, floor: float = WEIGHT_FLOOR) -> np.ndarray:
+    """Row weights of the C_m fit: the reliability ratio of q over the ``window_s`` around each row,
+    ``1 - var(noise) / var_local(q)`` (module docstring), clipped to ``[floor, 1]``.
+
+    ``var_local`` is the running mean, over the window, of q's squared departure from its own running mean; the
+    noise variance is :func:`rate_noise_variance`'s on the same rows. Rows are taken in time order at the
+    frame's median spacing.
+    """
+    q = frame["q"].to_numpy(dtype=float)
+    t = rec.t[how.rows]
+    step = float(np.median(np.diff(t))) if t.size > 1 else 1.0
+    n = int(np.clip(round(window_s / step), 1, q.size))
+    local = uniform_filter1d((q - uniform_filter1d(q, n, mode="nearest")) ** 2, n, mode="nearest")
+    lam = 1.0 - rate_noise_variance(rec, how) / np.maximum(local, np.finfo(float).tiny)
+    return np.clip(lam, floor, 1.0)
