@@ -99,3 +99,22 @@ def test_a_bad_nuisance_is_named() -> None:
         FuzzyModel(("a", "e"), premise={"a": 3}).fit(X, y, nuisance=bad)
     with pytest.raises(ValueError, match=r"one row per sample \(200\)"):
         FuzzyModel(("a", "e"), premise={"a": 3}).fit(X, y, nuisance=np.ones((199, 1)))
+
+
+def test_the_held_out_prediction_of_a_drifting_model_carries_its_drift() -> None:
+    """The model leaves the drift out, the held-out target does not: the held-out score adds the drift fitted
+    beside the model at the held-out rows (interpolated: the blocks lie inside the record), and the target's noise
+    (0.01 on a spread of ~2.6) is then all that is left; the model alone misses the drift's 0.4 on those rows."""
+    from turbenv.aero.aerodynamics import drift_basis
+    from turbenv.aero.fuzzy import FuzzyModel
+    from turbenv.aero.holdout import blocked_holdout, r_squared
+
+    t, X, y = _drifting_data()
+    ho = blocked_holdout(X, y, lambda: FuzzyModel(("a", "e"), premise={"a": 3}), nuisance=drift_basis(t),
+                         sample_weight=np.linspace(0.5, 1.0, len(t)))
+    assert ho["r2_test"] > 0.9999
+    test = np.zeros(len(t), dtype=bool)
+    for a, b in ho["test_blocks"]:
+        test[a:b] = True
+    alone = r_squared(y[test], ho["model"].predict(X[test]))
+    assert alone < ho["r2_test"] - 0.01

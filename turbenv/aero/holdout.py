@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pandas as pd
 
-from turbenv.aero.ridge import contiguous_blocks
+from turbenv.aero.ridge import contiguous_blocks, nuisance_columns
 
 if TYPE_CHECKING:
     from turbenv.aero.fuzzy import ArrayLike, FuzzyModel
@@ -56,7 +56,10 @@ def blocked_holdout(
     synthetic flight, the simulator's own coefficient treated like ``y``. The held-out predictions are then
     also scored against it (``r2_test_reference``): ``r2_test`` is bounded by the noise of ``y`` itself, this
     one is not. ``instruments``, ``nuisance`` and ``sample_weight`` (rows as ``X``) are passed to the model's
-    ``fit``: the training rows' part. The scores are unweighted.
+    ``fit``: the training rows' part. The scores are unweighted. With a ``nuisance`` the held-out prediction is the
+    model's plus the drift fitted beside it, at the held-out rows: the target drifts (a moment about a c.g. that
+    moves with the fuel burned), the model alone does not, and on a long record the drift would otherwise be most
+    of the held-out error.
 
     Returns
     -------
@@ -86,13 +89,19 @@ def blocked_holdout(
         inst["sample_weight"] = rows(sample_weight, ~test)
     model = model_factory().fit(rows(X, ~test), rows(y, ~test), **inst)
     r2_train = model.r2(rows(X, ~test), rows(y, ~test))
-    r2_test = model.r2(rows(X, test), rows(y, test))
+    y_all = np.asarray(y, dtype=float)
+    predicted = model.predict(rows(X, test))
+    if nuisance is not None:  # the drift fitted beside the model, at the held-out rows' times
+        residual = y_all[~test] - model.predict(rows(X, ~test))
+        w_train = None if sample_weight is None else np.asarray(sample_weight, dtype=float)[~test]
+        predicted = predicted + _drift_at(nuisance_columns(nuisance, n), test, residual, w_train)
+    r2_test = r_squared(y_all[test], predicted)
     r2_ref = r2_target_ref = float("nan")
     if reference is not None:
         ref = np.asarray(reference, dtype=float)
         if ref.shape != (n,):
             raise ValueError(f"reference must have one value per row ({n}), got shape {ref.shape}")
-        r2_ref = r_squared(ref[test], model.predict(rows(X, test)))
+        r2_ref = r_squared(ref[test], predicted)
         r2_target_ref = r_squared(ref[test], np.asarray(y, dtype=float)[test])
     return {
         "r2_train": r2_train,
@@ -106,3 +115,15 @@ def blocked_holdout(
         "test_blocks": blocks,
         "model": model,
     }
+
+
+def _drift_at(nuisance: np.ndarray, test: np.ndarray, residual: np.ndarray, w: np.ndarray | None) -> np.ndarray:
+    """The drift a model was fitted beside, at the held-out rows: the training residual regressed on the
+    (weighted-centred) nuisance columns -- the drift's coefficients of the joint fit (Frisch-Waugh-Lovell; the
+    model's constant is the drift's mean over the training rows)."""
+    train = nuisance[~test]
+    w = np.ones(len(train)) if w is None else w
+    mean = (w @ train) / w.sum()
+    root = np.sqrt(w)[:, None]
+    coef = np.linalg.lstsq((train - mean) * root, residual * root[:, 0], rcond=None)[0]
+    return (nuisance[test] - mean) @ coef
