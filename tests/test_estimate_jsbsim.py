@@ -175,7 +175,8 @@ def test_fit_aero_cli_scores_against_the_truth(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     score = re.search(r"held-out R² (-?\d\.\d{3}) against the truth", result.output.splitlines()[2])
     assert score is not None, result.output
-    assert float(score.group(1)) >= 0.95, result.output  # measured 0.956 (C_m, the shipped flight)
+    assert float(score.group(1)) >= 0.95, result.output  # measured 0.955 (C_m, the shipped flight)
+    assert "Cm: rows weighted by the local reliability of q" in result.output
     assert out.exists()
 
 

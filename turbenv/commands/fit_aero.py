@@ -48,6 +48,9 @@ def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, output: str, plo
         against = f", held-out R² {s['r2_test_reference']:.3f} against the truth" if reference else ""
         click.echo(f"{coef:>2}: R train {s['R_train']:.3f}  R held-out {s['R_test']:.3f}  "
                    f"(R² {s['r2_train']:.3f} / {s['r2_test']:.3f}, {s['n_samples']} samples{against})")
+    for coef, w in aero.metadata.get("row_weights", {}).items():
+        click.echo(f"{coef:>2}: rows weighted by the local reliability of q, mean {w['mean']:.2f}, "
+                   f"{100 * w['below_half']:.0f} % of them below 0.5 (calm stretches count less)")
     if jackknife:
         from turbenv.estimate.jackknife import N_BLOCKS, derivative_jackknife
 
