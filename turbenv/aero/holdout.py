@@ -102,7 +102,7 @@ def blocked_holdout(
         if ref.shape != (n,):
             raise ValueError(f"reference must have one value per row ({n}), got shape {ref.shape}")
         r2_ref = r_squared(ref[test], predicted)
-        r2_target_ref = r_squared(ref[test], np.asarray(y, dtype=float)[test])
+        r2_target_ref = r_squared(ref[test], y_all[test])
     return {
         "r2_train": r2_train,
         "r2_test": r2_test,

@@ -50,7 +50,7 @@ from turbenv.aero.aerodynamics import ALL_INPUTS, COEFFICIENTS, FuzzyAerodynamic
 from turbenv.estimate.alpha import FusedAlpha, best_fusion, linear_fusion
 from turbenv.estimate.kinematics import reduced_frequency
 from turbenv.estimate.reconstruct import Reconstruction
-from turbenv.estimate.reliability import excitation_weights, rate_reliability
+from turbenv.estimate.reliability import excitation_weights, rate_noise_variance, rate_reliability
 from turbenv.estimate.timebase import smooth_channel
 from turbenv.estimate.validation import low_pass
 
@@ -192,7 +192,8 @@ def fit_aerodynamics(
     if only is not None:
         frames = {c: frames[c] for c in only}
     # weights of the whole record's rows, before a jackknife block is left out (a row's weight is its minute's)
-    weights = {c: pd.Series(excitation_weights(rec, *frames[c]), index=frames[c][0].index)
+    noise_var = {c: rate_noise_variance(rec, frames[c][1]) for c in dict.fromkeys((*WEIGHTED, "Cm")) if c in frames}
+    weights = {c: pd.Series(excitation_weights(rec, *frames[c], noise_var=noise_var[c]), index=frames[c][0].index)
                for c in WEIGHTED if c in frames}
     fr = rec.frame
     meta = {
@@ -213,7 +214,7 @@ def fit_aerodynamics(
                            for c, w in weights.items()}
     if exclude_s is None:  # of the whole record's rows (a jackknife block's fit has no use for it)
         if "Cm" in frames:
-            meta["q_reliability"] = rate_reliability(rec, *frames["Cm"], weights.get("Cm"))
+            meta["q_reliability"] = rate_reliability(rec, *frames["Cm"], weights.get("Cm"), noise_var["Cm"])
     else:
         t0, t1 = exclude_s
         frames = {c: (_outside(rec, f, t0, t1), t) for c, (f, t) in frames.items()}

@@ -68,10 +68,11 @@ def rate_noise_variance(rec: Reconstruction, how: Treatment, draws: int = 8, see
 
 
 def rate_reliability(rec: Reconstruction, frame: pd.DataFrame, how: Treatment,
-                     weights: np.ndarray | None = None) -> float:
+                     weights: np.ndarray | None = None, noise_var: float | None = None) -> float:
     """Partial reliability ratio of q among :data:`QUASI_STEADY_INPUTS` on an identification frame (module
     docstring), in [0, 1]; ``how`` is the frame's ``Treatment``. With the fit's row ``weights`` the variances
-    are the weighted ones (the noise's is the same on every row)."""
+    are the weighted ones (the noise's is the same on every row). ``noise_var``: :func:`rate_noise_variance` of
+    the same rows, when it has been measured already."""
     X = frame[list(QUASI_STEADY_INPUTS)].to_numpy(dtype=float)
     w = np.ones(len(X)) if weights is None else np.asarray(weights, dtype=float)
     k = QUASI_STEADY_INPUTS.index("q")
@@ -81,22 +82,25 @@ def rate_reliability(rec: Reconstruction, frame: pd.DataFrame, how: Treatment,
     if var <= 0.0:
         return 0.0
     vif = float(variance_inflation(Xw)[k])
-    return float(np.clip(1.0 - rate_noise_variance(rec, how) * vif / var, 0.0, 1.0))
+    noise = rate_noise_variance(rec, how) if noise_var is None else noise_var
+    return float(np.clip(1.0 - noise * vif / var, 0.0, 1.0))
 
 
 def excitation_weights(rec: Reconstruction, frame: pd.DataFrame, how: Treatment,
-                       window_s: float = EXCITATION_WINDOW_S, floor: float = WEIGHT_FLOOR) -> np.ndarray:
+                       window_s: float = EXCITATION_WINDOW_S, floor: float = WEIGHT_FLOOR,
+                       noise_var: float | None = None) -> np.ndarray:
     """Row weights of the C_m fit: the reliability ratio of q over the ``window_s`` around each row,
     ``1 - var(noise) / var_local(q)`` (module docstring), clipped to ``[floor, 1]``.
 
     ``var_local`` is the running mean, over the window, of q's squared departure from its own running mean; the
-    noise variance is :func:`rate_noise_variance`'s on the same rows. Rows are taken in time order at the
-    frame's median spacing.
+    noise variance is :func:`rate_noise_variance`'s on the same rows (``noise_var`` when measured already). Rows
+    are taken in time order at the frame's median spacing.
     """
     q = frame["q"].to_numpy(dtype=float)
     t = rec.t[how.rows]
     step = float(np.median(np.diff(t))) if t.size > 1 else 1.0
     n = int(np.clip(round(window_s / step), 1, q.size))
     local = uniform_filter1d((q - uniform_filter1d(q, n, mode="nearest")) ** 2, n, mode="nearest")
-    lam = 1.0 - rate_noise_variance(rec, how) / np.maximum(local, np.finfo(float).tiny)
+    noise = rate_noise_variance(rec, how) if noise_var is None else noise_var
+    lam = 1.0 - noise / np.maximum(local, np.finfo(float).tiny)
     return np.clip(lam, floor, 1.0)
