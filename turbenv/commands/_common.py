@@ -8,11 +8,14 @@ from typing import Any
 import click
 
 from turbenv.aircraft import Aircraft, load_aircraft, require_engines
-from turbenv.fdr import FdrRecord, read_fdr
+from turbenv.fdr import FdrRecord, read_fdr, time_window
 
 
 def fdr_arguments(func: Callable[..., Any]) -> Callable[..., Any]:
-    """FDR positional argument, ``--aircraft`` and ``--mapping``."""
+    """FDR positional argument, ``--aircraft``, ``--mapping`` and ``--window``."""
+    func = click.option("--window", nargs=2, type=float, default=None, metavar="START END",
+                        help="Use only the record from START to END s (its time_s clock), e.g. the minutes "
+                             "around an event in a long flight.")(func)
     func = click.option("--mapping", type=click.Path(dir_okay=False), default=None,
                         help="Column mapping file (JSON or YAML) for a non-contract export.")(func)
     func = click.option("--aircraft", "aircraft_path", type=click.Path(dir_okay=False), required=True,
@@ -20,9 +23,13 @@ def fdr_arguments(func: Callable[..., Any]) -> Callable[..., Any]:
     return click.argument("fdr", type=click.Path(dir_okay=False))(func)
 
 
-def load_inputs(fdr: str, aircraft_path: str, mapping: str | None) -> tuple[FdrRecord, Aircraft]:
-    """Read and validate the FDR and the aircraft file (InputError on any defect); the mass from gw_kg wins."""
+def load_inputs(fdr: str, aircraft_path: str, mapping: str | None,
+                window: tuple[float, float] | None = None) -> tuple[FdrRecord, Aircraft]:
+    """Read and validate the FDR and the aircraft file (InputError on any defect); the mass from gw_kg wins.
+    ``window``: (start, end) s of the record to keep (:func:`turbenv.fdr.time_window`)."""
     record = read_fdr(fdr, mapping)
+    if window is not None:
+        record = time_window(record, *window)
     aircraft = load_aircraft(aircraft_path)
     engines = [c.column for c in record.engine_channels("n1") + record.engine_channels("ff")]
     if engines:

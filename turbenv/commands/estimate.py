@@ -17,8 +17,8 @@ from turbenv.outputs import write_csv
               help="3 = damped integration (the paper's method); 1, 2 = undamped RK4; classic = V(α-θ+γ).")
 @click.option("--plots", type=click.Path(file_okay=False), default=None, help="Folder for Figs. 1-8.")
 @click.option("--progress/--no-progress", default=True, show_default=True, help="Progress bar.")
-def estimate(fdr: str, aircraft_path: str, mapping: str | None, output: str, method: str, plots: str | None,
-             progress: bool) -> None:
+def estimate(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[float, float] | None, output: str,
+             method: str, plots: str | None, progress: bool) -> None:
     """Estimate the vertical wind the aircraft of FDR flew through and write OUTPUT.
 
     OUTPUT has one row per FDR row (fdr-format.md §3) plus the uncertainty band and Eq. (31) columns;
@@ -26,7 +26,7 @@ def estimate(fdr: str, aircraft_path: str, mapping: str | None, output: str, met
     """
     from turbenv.estimate.wind import EstimateConfig, estimate_wind
 
-    record, aircraft = load_inputs(fdr, aircraft_path, mapping)
+    record, aircraft = load_inputs(fdr, aircraft_path, mapping, window)
     est = estimate_wind(record, aircraft, EstimateConfig(method=method, progress=progress))
     write_csv(est.to_frame(), output, est.metadata)
     click.echo(f"biases: {est.reconstruction.biases.summary()}")

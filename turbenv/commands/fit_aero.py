@@ -23,8 +23,8 @@ from turbenv.commands._common import fdr_arguments, load_inputs
               help="Also print the quasi-steady C_Lα, C_mα, C_mδe at the opening trim with their time-blocked "
                    "jackknife standard errors, and whether the record identifies them (2 se within 20 % and "
                    "the reliability of the vane and of the pitch rate at least 0.8), and if not why.")
-def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, output: str, plots: str | None,
-             n_alpha_mf: int, quasi_steady: bool, single_pass: bool, truth_path: str | None,
+def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[float, float] | None, output: str,
+             plots: str | None, n_alpha_mf: int, quasi_steady: bool, single_pass: bool, truth_path: str | None,
              jackknife: bool) -> None:
     """Fit the fuzzy-logic models C_X, C_Y, C_Z, C_l, C_m, C_n to FDR and write OUTPUT.
 
@@ -37,7 +37,7 @@ def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, output: str, plo
     from turbenv.estimate.reconstruct import reconstruct
     from turbenv.estimate.validation import read_truth, truth_coefficients
 
-    record, aircraft = load_inputs(fdr, aircraft_path, mapping)
+    record, aircraft = load_inputs(fdr, aircraft_path, mapping, window)
     rec = reconstruct(record, aircraft)
     reference = (truth_coefficients(read_truth(truth_path), rec.t, aircraft, truth_path)
                  if truth_path else None)

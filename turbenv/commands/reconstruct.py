@@ -11,14 +11,15 @@ from turbenv.outputs import write_csv
 @click.command("reconstruct")
 @fdr_arguments
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False), help="Output CSV.")
-def reconstruct(fdr: str, aircraft_path: str, mapping: str | None, output: str) -> None:
+def reconstruct(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[float, float] | None,
+                output: str) -> None:
     """Reconstruct the flight of FDR on its base clock and write OUTPUT (SI, angles in rad).
 
     The estimated instrument biases (with 1-σ) are printed and written to OUTPUT.meta.json.
     """
     from turbenv.estimate.reconstruct import reconstruct as run
 
-    record, aircraft = load_inputs(fdr, aircraft_path, mapping)
+    record, aircraft = load_inputs(fdr, aircraft_path, mapping, window)
     rec = run(record, aircraft)
     meta = {
         "source": fdr,

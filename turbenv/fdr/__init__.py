@@ -4,7 +4,7 @@
 """
 
 from turbenv.fdr.mapping import FdrMapping, load_mapping
-from turbenv.fdr.reader import read_fdr
+from turbenv.fdr.reader import read_fdr, time_window
 from turbenv.fdr.record import Channel, FdrRecord
 
-__all__ = ["Channel", "FdrMapping", "FdrRecord", "load_mapping", "read_fdr"]
+__all__ = ["Channel", "FdrMapping", "FdrRecord", "load_mapping", "read_fdr", "time_window"]

@@ -223,3 +223,29 @@ def _need_two(channel: Channel, path: Path) -> None:
             column=channel.column,
             row=row,
         )
+
+
+def time_window(record: FdrRecord, start_s: float, end_s: float) -> FdrRecord:
+    """The part of a record with ``start_s <= t <= end_s`` on the file's own clock: every channel's samples in
+    it (their file lines kept for messages), the base clock and the unknown columns cut alike.
+
+    For an event in a long record: a model fitted to the whole of it holds the average of derivatives that move
+    with the c.g. over hours (README, "What session 11 changed"). InputError, naming the file and ``time_s``, when
+    the window is empty or outside the record, and as :func:`read_fdr` when it leaves a required channel fewer than
+    two samples.
+    """
+    t = record.time_s
+    if not (np.isfinite(start_s) and np.isfinite(end_s) and end_s > start_s):
+        raise InputError(f"the time window {start_s:g} to {end_s:g} s is empty", record.path, column="time_s")
+    if start_s > t[-1] or end_s < t[0]:
+        raise InputError(f"the time window {start_s:g} to {end_s:g} s lies outside the record "
+                         f"({t[0]:g} to {t[-1]:g} s)", record.path, column="time_s")
+    channels = {}
+    for name, ch in record.channels.items():
+        inside = (ch.time_s >= start_s) & (ch.time_s <= end_s)
+        channels[name] = Channel(ch.name, ch.column, ch.time_s[inside], ch.values[inside], ch.rows[inside], ch.unit)
+    _check_sample_counts(channels, record.path)
+    keep = (t >= start_s) & (t <= end_s)
+    note = f"time window {start_s:g} to {end_s:g} s of the file: {int(keep.sum())} of its {t.size} rows used"
+    return FdrRecord(record.path, t[keep], channels, {k: v[keep] for k, v in record.extra.items()},
+                     [*record.notes, note])
