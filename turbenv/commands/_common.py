@@ -15,7 +15,8 @@ def fdr_arguments(func: Callable[..., Any]) -> Callable[..., Any]:
     """FDR positional argument, ``--aircraft``, ``--mapping`` and ``--window``."""
     func = click.option("--window", nargs=2, type=float, default=None, metavar="START END",
                         help="Use only the record from START to END s (its time_s clock), e.g. the minutes "
-                             "around an event in a long flight.")(func)
+                             "around an event in a long flight; open it in calm air, which the bias analysis "
+                             "needs.")(func)
     func = click.option("--mapping", type=click.Path(dir_okay=False), default=None,
                         help="Column mapping file (JSON or YAML) for a non-contract export.")(func)
     func = click.option("--aircraft", "aircraft_path", type=click.Path(dir_okay=False), required=True,
