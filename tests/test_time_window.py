@@ -59,3 +59,16 @@ def test_the_commands_take_a_window(tmp_path: Path) -> None:
     assert rows.size == 1441 and rows[0] == pytest.approx(60.0) and rows[-1] == pytest.approx(240.0)
     notes = json.loads(Path(str(out) + ".meta.json").read_text())["notes"]
     assert "time window 60 to 240 s of the file: 1441 of its 2401 rows used" in notes
+
+
+def test_a_window_outside_the_record_exits_2_with_one_line_and_no_output(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "wind.csv"
+    status = main(["estimate", str(SHIPPED / "fdr.csv"), "--aircraft", str(SHIPPED / "aircraft.json"),
+                   "--window", "900", "1000", "-o", str(out), "--no-progress"])
+    assert status == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"turbenv: error: {SHIPPED / 'fdr.csv'}: column 'time_s': the time window 900 to 1000 s lies "
+                   "outside the record (0 to 300 s)"]
+    assert not out.exists() and not Path(str(out) + ".meta.json").exists()
