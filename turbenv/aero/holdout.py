@@ -88,13 +88,13 @@ def blocked_holdout(
     if sample_weight is not None:
         inst["sample_weight"] = rows(sample_weight, ~test)
     model = model_factory().fit(rows(X, ~test), rows(y, ~test), **inst)
-    r2_train = model.r2(rows(X, ~test), rows(y, ~test))
     y_all = np.asarray(y, dtype=float)
+    fitted = model.predict(rows(X, ~test))
+    r2_train = r_squared(y_all[~test], fitted)
     predicted = model.predict(rows(X, test))
     if nuisance is not None:  # the drift fitted beside the model, at the held-out rows' times
-        residual = y_all[~test] - model.predict(rows(X, ~test))
         w_train = None if sample_weight is None else np.asarray(sample_weight, dtype=float)[~test]
-        predicted = predicted + _drift_at(nuisance_columns(nuisance, n), test, residual, w_train)
+        predicted = predicted + _drift_at(nuisance_columns(nuisance, n), test, y_all[~test] - fitted, w_train)
     r2_test = r_squared(y_all[test], predicted)
     r2_ref = r2_target_ref = float("nan")
     if reference is not None:
