@@ -13,6 +13,7 @@ import csv
 import io
 import re
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -243,7 +244,7 @@ def time_window(record: FdrRecord, start_s: float, end_s: float) -> FdrRecord:
     channels = {}
     for name, ch in record.channels.items():
         inside = (ch.time_s >= start_s) & (ch.time_s <= end_s)
-        channels[name] = Channel(ch.name, ch.column, ch.time_s[inside], ch.values[inside], ch.rows[inside], ch.unit)
+        channels[name] = replace(ch, time_s=ch.time_s[inside], values=ch.values[inside], rows=ch.rows[inside])
     _check_sample_counts(channels, record.path)
     keep = (t >= start_s) & (t <= end_s)
     note = f"time window {start_s:g} to {end_s:g} s of the file: {int(keep.sum())} of its {t.size} rows used"
