@@ -1,6 +1,7 @@
 """turbenv.estimate.reliability: the noise of the C_m model's pitch rate, measured against a JSBSim flight recorded
 twice -- with the recorder's noise and without it -- whose difference is that noise exactly; and the row weights
-it gives the C_m fit, on a made-up record and on a JSBSim gust with a long calm after it."""
+it gives the C_m fit, on a made-up record and on a JSBSim gust with a long calm after it; and the vane's
+resolution against α's motion, on made-up vanes and on the recorder's 11-bit one in light turbulence."""
 
 from __future__ import annotations
 
@@ -15,10 +16,16 @@ import pytest
 
 from turbenv.aircraft import load_aircraft
 from turbenv.estimate import identify, reliability
-from turbenv.estimate.identify import Treatment, fit_aerodynamics, identification_frame, treatment
+from turbenv.estimate.identify import (
+    IDENTIFICATION_CUTOFF_HZ,
+    Treatment,
+    fit_aerodynamics,
+    identification_frame,
+    treatment,
+)
 from turbenv.estimate.reconstruct import Reconstruction, reconstruct
-from turbenv.estimate.reliability import excitation_weights, rate_noise_variance, rate_reliability
-from turbenv.fdr import read_fdr
+from turbenv.estimate.reliability import excitation_weights, rate_noise_variance, rate_reliability, vane_resolution
+from turbenv.fdr import Channel, read_fdr
 
 
 def _flown(tmp: Path, scenario: str = "dryden", seed: int = 52, duration_s: float = 150.0,
@@ -97,3 +104,37 @@ def test_weighting_the_pitching_rows_helps_the_gust_of_a_long_calm_record(
         lam[label] = models.metadata["q_reliability"]
     assert err["weighted"][0] < err["plain"][0] and err["weighted"][1] < err["plain"][1], err
     assert lam["weighted"] > lam["plain"]
+
+
+def _vane(amplitude_steps: float, step: float | None, seed: int = 5) -> Channel:
+    """A 4 Hz vane over 5 minutes: a slow oscillation (0.1 Hz) of the given RMS in steps, white noise of 0.3
+    step, quantised to ``step`` (None: not quantised)."""
+    q = np.radians(360.0 / 2048.0)
+    t = np.arange(0.0, 300.0, 0.25)
+    x = 0.05 + amplitude_steps * q * np.sqrt(2.0) * np.sin(2 * np.pi * 0.1 * t)
+    x = x + np.random.default_rng(seed).normal(0.0, 0.3 * q, t.size)
+    if step is not None:
+        x = step * np.round(x / step)
+    return Channel("aoa", "aoa_deg", t, x, np.arange(t.size) + 2, "deg")
+
+
+def test_vane_resolution_finds_the_step_and_alphas_motion_in_steps_of_it() -> None:
+    q = np.radians(360.0 / 2048.0)
+    small, large = (vane_resolution(_vane(a, q), IDENTIFICATION_CUTOFF_HZ) for a in (0.3, 3.0))
+    assert small.step_rad == pytest.approx(q) and large.step_rad == pytest.approx(q)
+    assert small.below_resolution and not large.below_resolution
+    assert small.distinct < large.distinct
+    assert large.band_rms_steps == pytest.approx(3.0, rel=0.15)  # the noise is out of the band, the signal in it
+    plain = vane_resolution(_vane(0.3, None), IDENTIFICATION_CUTOFF_HZ)
+    assert plain.step_rad == 0.0 and not plain.below_resolution
+
+
+@pytest.mark.jsbsim
+def test_light_turbulence_moves_alpha_less_than_one_vane_step(tmp_path: Path, flights) -> None:
+    """The validation's Dryden light setting (stick fixed; 90 s here): its 11-bit vane takes a few values and α's
+    motion in the band is a third of a step; moderate turbulence under the autopilot moves it by more than one."""
+    light = _flown(tmp_path, "dryden", 23, 90.0, severity="light", stick_fixed=True)
+    res = {k: vane_resolution(r.record["aoa"], IDENTIFICATION_CUTOFF_HZ) for k, r in (("light", light),
+                                                                                      ("moderate", flights["noisy"]))}
+    assert res["light"].below_resolution and res["light"].distinct <= 6
+    assert not res["moderate"].below_resolution

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
+import numpy as np
 
 from turbenv.commands._common import fdr_arguments, load_inputs
 
@@ -22,7 +23,8 @@ from turbenv.commands._common import fdr_arguments, load_inputs
 @click.option("--jackknife", is_flag=True,
               help="Also print the quasi-steady C_Lα, C_mα, C_mδe at the opening trim with their time-blocked "
                    "jackknife standard errors, and whether the record identifies them (2 se within 20 % and "
-                   "the reliability of the vane and of the pitch rate at least 0.8), and if not why.")
+                   "the reliability of the vane and of the pitch rate at least 0.8), and if not why; and the "
+                   "vane's quantisation step against α's motion in the identification band.")
 def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[float, float] | None, output: str,
              plots: str | None, n_alpha_mf: int, quasi_steady: bool, single_pass: bool, truth_path: str | None,
              jackknife: bool) -> None:
@@ -52,10 +54,18 @@ def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[fl
         click.echo(f"{coef:>2}: rows weighted by the local reliability of q, mean {w['mean']:.2f}, "
                    f"{100 * w['below_half']:.0f} % of them below 0.5 (calm stretches count less)")
     if jackknife:
+        from turbenv.estimate.identify import IDENTIFICATION_CUTOFF_HZ
         from turbenv.estimate.jackknife import N_BLOCKS, derivative_jackknife
+        from turbenv.estimate.reliability import vane_resolution
 
         click.echo(f"pitch rate: partial reliability {aero.metadata['q_reliability']:.2f} in the C_m model"
                    + ("" if "q" in rec.record.channels else " (no q_dps channel: the pitch attitude differentiated)"))
+        res = vane_resolution(rec.record["aoa"], IDENTIFICATION_CUTOFF_HZ)
+        if res.step_rad > 0.0:
+            click.echo(f"vane: {res.distinct} distinct values, step {np.degrees(res.step_rad):.3f}°; α moves "
+                       f"{res.band_rms_steps:.2f} steps RMS in the identification band"
+                       + (" -- under one step: the α derivatives rest on how the noise dithers the vane's quantiser"
+                          if res.below_resolution else ""))
         for name, d in derivative_jackknife(rec, n_alpha_mf=n_alpha_mf).items():
             doubts = d.doubts()
             verdict = "identified" if not doubts else f"NOT identified by this record ({'; '.join(doubts)})"

@@ -23,10 +23,17 @@ the attitude's noise alone: they add to q's variance and nothing to its covarian
 q over the minute around it lets the stretches that pitch the aircraft carry the fit; in stationary turbulence
 the weights are nearly uniform and change nothing. On the 20-minute JSBSim records of the README the C_mα and
 C_mδe of a single gust moved from -27 and -36 % to within 20 %.
+
+The vane's counterpart is its resolution (:func:`vane_resolution`): an FDR word quantises the vane (360/2048 deg
+for an 11-bit one), and in light turbulence α's motion in the identification band can be a fraction of one
+step, so that the vane takes a handful of values over minutes and the α derivatives rest on how its noise
+dithers the quantiser. It is reported beside the jackknife (``turbenv fit-aero --jackknife``), as the reason a
+light-turbulence record leaves the α derivatives to its noise.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -37,6 +44,8 @@ from scipy.ndimage import uniform_filter1d
 from turbenv.aero.aerodynamics import FREEZABLE, LONGITUDINAL_INPUTS, variance_inflation
 from turbenv.estimate.reconstruct import Reconstruction
 from turbenv.estimate.timebase import noise_sd
+from turbenv.estimate.validation import low_pass
+from turbenv.fdr import Channel
 
 if TYPE_CHECKING:
     from turbenv.estimate.identify import Treatment
@@ -104,3 +113,44 @@ def excitation_weights(rec: Reconstruction, frame: pd.DataFrame, how: Treatment,
     noise = rate_noise_variance(rec, how) if noise_var is None else noise_var
     lam = 1.0 - noise / np.maximum(local, np.finfo(float).tiny)
     return np.clip(lam, floor, 1.0)
+
+
+@dataclass(frozen=True)
+class VaneResolution:
+    """A quantised vane against α's motion (:func:`vane_resolution`).
+
+    Attributes
+    ----------
+    step_rad
+        The vane's quantum (the least spacing of its distinct values); 0 when its values are on no grid.
+    distinct
+        How many distinct values it takes over the record.
+    band_rms_steps
+        RMS of the vane in the identification band about its own one-minute running mean, in steps (inf without
+        a grid): below 1, α moves less than one step and the quantiser, dithered by the noise alone, holds it.
+    """
+
+    step_rad: float
+    distinct: int
+    band_rms_steps: float
+
+    @property
+    def below_resolution(self) -> bool:
+        """Whether α's motion in the band is under one step (RMS)."""
+        return self.band_rms_steps < 1.0
+
+
+def vane_resolution(vane: Channel, cutoff_hz: float, window_s: float = EXCITATION_WINDOW_S) -> VaneResolution:
+    """The vane's quantum and α's motion in the identification band (``min(cutoff_hz, 0.4 x its rate)``, as the
+    identification's filter; ``cutoff_hz``: :data:`turbenv.estimate.identify.IDENTIFICATION_CUTOFF_HZ`) in steps
+    of it. A vane with more distinct values than a quarter of its samples is taken as unquantised."""
+    v = np.asarray(vane.values, dtype=float)
+    levels = np.unique(v)
+    if levels.size < 2 or levels.size > v.size / 4:
+        return VaneResolution(0.0, int(levels.size), float("inf"))
+    step = float(np.min(np.diff(levels)))
+    rate = 1.0 / float(np.median(np.diff(vane.time_s)))
+    band = low_pass(v, rate, min(cutoff_hz, 0.4 * rate))
+    n = int(np.clip(round(window_s * rate), 1, v.size))
+    rms = float(np.std(band - uniform_filter1d(band, n, mode="nearest")))
+    return VaneResolution(step, int(levels.size), rms / step)
