@@ -72,3 +72,18 @@ def test_a_window_outside_the_record_exits_2_with_one_line_and_no_output(
     assert err == [f"turbenv: error: {SHIPPED / 'fdr.csv'}: column 'time_s': the time window 900 to 1000 s lies "
                    "outside the record (0 to 300 s)"]
     assert not out.exists() and not Path(str(out) + ".meta.json").exists()
+
+
+def test_a_window_opened_in_turbulence_is_warned_of(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The shipped flight is calm to 90 s: a window from 60 s leaves the vane bias 30 s of calm air (σ 0.149°,
+    0.6 m/s of vertical wind), and both commands say so on stderr and in the metadata; one from 0 s does not."""
+    warned = {}
+    for start in ("0", "60"):
+        out = tmp_path / f"rec{start}.csv"
+        assert main(["reconstruct", str(SHIPPED / "fdr.csv"), "--aircraft", str(SHIPPED / "aircraft.json"),
+                     "--window", start, "240", "-o", str(out)]) in (0, None)
+        err = capsys.readouterr().err
+        meta = json.loads(Path(str(out) + ".meta.json").read_text())["warnings"]
+        assert ("turbenv: warning: the vane bias rests on little calm air" in err) == bool(meta)
+        warned[start] = meta
+    assert not warned["0"] and "open the record (--window) earlier" in warned["60"][0]

@@ -30,6 +30,8 @@ def estimate(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[fl
     est = estimate_wind(record, aircraft, EstimateConfig(method=method, progress=progress))
     write_csv(est.to_frame(), output, est.metadata)
     click.echo(f"biases: {est.reconstruction.biases.summary()}")
+    for warning in est.reconstruction.warnings:
+        click.echo(f"turbenv: warning: {warning}", err=True)
     click.echo(f"wrote {output} ({len(est.t)} rows, method {method})")
     if plots:
         from turbenv.estimate.plots import plot_estimate

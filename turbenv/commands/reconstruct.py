@@ -27,9 +27,12 @@ def reconstruct(fdr: str, aircraft_path: str, mapping: str | None, window: tuple
         "altitude_fit_rms_m": rec.biases.alt_residual_rms_m,
         "thrust": rec.thrust.to_dict(),
         "notes": rec.notes,
+        "warnings": rec.warnings,
     }
     write_csv(rec.frame, output, meta)
     click.echo(f"biases: {rec.biases.summary()}")
     for note in rec.notes:
         click.echo(f"note: {note}")
+    for warning in rec.warnings:
+        click.echo(f"turbenv: warning: {warning}", err=True)
     click.echo(f"wrote {output} ({len(rec.frame)} rows)")

@@ -178,6 +178,22 @@ def calm_weights(t: np.ndarray, nz: np.ndarray, window_s: float = 10.0, floor_g:
     return 1.0 / (var + floor_g**2)
 
 
+VANE_BIAS_WARNING_MPS = 0.5
+"""Vane-bias σ, as vertical wind (V σ), above which the record is said to hold too little calm air: half the
+validation's 1 m/s RMS target. The validation's records stay below it (0.04-0.35 m/s) except those of severe
+turbulence throughout (0.76-0.79 m/s), whose errors are that offset (README)."""
+
+
+def calm_air_warning(sigma_rad: float, airspeed_mps: float, limit_mps: float = VANE_BIAS_WARNING_MPS) -> str | None:
+    """A warning when the vane bias's σ, as vertical wind, is above ``limit_mps`` (None otherwise)."""
+    offset = airspeed_mps * sigma_rad
+    if not offset > limit_mps:
+        return None
+    return (f"the vane bias rests on little calm air: its σ of {np.degrees(sigma_rad):.3f}° is {offset:.2f} m/s of "
+            f"vertical-wind offset (more than {limit_mps:g}); open the record (--window) earlier, in calm air, "
+            "if it has any")
+
+
 def weighted_mean_with_sigma(x: np.ndarray, w: np.ndarray, dt: float) -> tuple[float, float]:
     """Weighted mean and its σ, with the effective sample count reduced by the autocorrelation of x."""
     w = w / w.sum()

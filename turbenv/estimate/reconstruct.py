@@ -18,6 +18,7 @@ from turbenv.aircraft.model import Aircraft
 from turbenv.dynamics.frames import angles_from_velocity, body_to_earth, earth_to_body_vec
 from turbenv.estimate.bias import (
     BiasResult,
+    calm_air_warning,
     calm_weights,
     horizontal_channel,
     vertical_channel,
@@ -73,6 +74,8 @@ class Reconstruction:
         The per-channel smoothing splines (continuous in time).
     notes
         What was assumed or repaired.
+    warnings
+        What the user should act on (e.g. a record or window without enough calm air for the vane bias).
     """
 
     frame: pd.DataFrame
@@ -83,6 +86,7 @@ class Reconstruction:
     record: FdrRecord
     gravity: float = G0
     notes: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def t(self) -> np.ndarray:
@@ -110,6 +114,7 @@ def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionCon
     """Run steps 1-4 of the method on a record (see the module docstring)."""
     cfg = config or ReconstructionConfig()
     notes: list[str] = list(record.notes)
+    warned: list[str] = []
     t = record.time_s
     dt = float(np.median(np.diff(t)))
     # accelerometers are never differentiated: interpolated, not smoothed (smoothing would cut real 8 Hz loads)
@@ -221,6 +226,9 @@ def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionCon
         w = np.interp(aoa.time_s, t, calm_weights(t, nz))
         b_alpha, s_alpha = weighted_mean_with_sigma(resid, w, 1.0 / aoa.rate_hz)
         biases.values["aoa_bias"], biases.sigma["aoa_bias"] = b_alpha, s_alpha
+        warning = calm_air_warning(s_alpha, float(np.median(va)))
+        if warning:
+            warned.append(warning)
     alpha = vane - b_alpha
 
     # --- thrust
@@ -301,4 +309,4 @@ def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionCon
     )
     for name in ("elev", "ail", "rud", "stab"):
         frame[name] = sm[name](t) if name in sm else 0.0
-    return Reconstruction(frame, biases, aircraft, thrust_model, sm, record, gravity, notes)
+    return Reconstruction(frame, biases, aircraft, thrust_model, sm, record, gravity, notes, warned)

@@ -217,6 +217,7 @@ def _estimate_wind(record: FdrRecord, aircraft: Aircraft, config: EstimateConfig
         "altitude_fit_rms_m": rec.biases.alt_residual_rms_m,
         "aero_scores": aero.scores,
         "notes": rec.notes,
+        "warnings": rec.warnings,
         "band": f"±{cfg.band_sigma} σ of the low-frequency wind (α_total scatter, bias covariance, vane bias)",
     }
     return WindEstimate(
