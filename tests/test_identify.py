@@ -132,3 +132,18 @@ def test_row_weights_reach_only_their_model(rec) -> None:
     assert np.max(np.abs(uneven.coefficient("Cm", train) - plain.coefficient("Cm", train))) > 1e-6
     weights = fit_aerodynamics(rec, quasi_steady=True, holdout=False).metadata["row_weights"]["Cm"]
     assert 0.0 < weights["mean"] <= 1.0 and 0.0 <= weights["below_half"] <= 1.0
+
+
+def test_an_input_constant_to_rounding_is_a_constant_column() -> None:
+    """An elevator that never moves (stick fixed, recorded without noise), low-passed like every input, is constant
+    up to rounding: its variance inflation is inf, as an exactly constant column's, and the others' are finite
+    (the correlations of rounding had made the SVD fail on such a JSBSim record)."""
+    from turbenv.aero.aerodynamics import variance_inflation
+
+    rng = np.random.default_rng(2)
+    t = np.arange(0.0, 180.0, 0.125)
+    elevator = low_pass(np.full(t.size, -0.0670123), 8.0, 0.7)
+    X = np.column_stack([rng.normal(size=t.size), elevator, rng.normal(size=t.size), np.full(t.size, 3.0)])
+    vif = variance_inflation(X)
+    assert np.isinf(vif[1]) and np.isinf(vif[3])
+    assert np.all(np.isfinite(vif[[0, 2]])) and np.all(vif[[0, 2]] < 1.1)

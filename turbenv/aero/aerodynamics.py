@@ -59,10 +59,11 @@ def drift_basis(time_s: np.ndarray, period_s: float = DRIFT_PERIOD_S) -> np.ndar
 def variance_inflation(X: np.ndarray) -> np.ndarray:
     """Variance inflation factor of every column of X: 1 / (1 - R²) of regressing it on the others.
 
-    The diagonal of the inverse correlation matrix; a constant column gets inf.
+    The diagonal of the inverse correlation matrix; a constant column gets inf -- also one constant to rounding
+    (an elevator that never moves, low-passed), whose correlations would be rounding's.
     """
     std = X.std(axis=0)
-    live = std > 0
+    live = std > 1e-10 * np.maximum(np.abs(X.mean(axis=0)), 1.0)
     vif = np.full(X.shape[1], np.inf)
     if live.sum() == 1:
         vif[live] = 1.0
