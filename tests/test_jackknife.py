@@ -30,6 +30,9 @@ def test_standard_error_and_verdict_of_known_blocks() -> None:
     assert not d.identified() and d.identified(tolerance=1.2)
     assert DerivativeSpread(-5.0, (-5.1, -4.9, -5.0, -5.05)).identified()
     assert DerivativeSpread(0.0, (0.1, -0.1)).relative_se == math.inf
+    # an input that never varies (a recorded elevator constant to the last digit): zero to rounding, said so
+    assert DerivativeSpread(0.0, (0.0, 5e-18, -1.6e-17)).doubts() == [
+        "its input never varies in the record"]
 
 
 def test_an_unreliable_regressor_is_not_identified_however_small_the_spread() -> None:

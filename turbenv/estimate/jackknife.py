@@ -90,6 +90,8 @@ class DerivativeSpread:
     def doubts(self, tolerance: float = TOLERANCE) -> list[str]:
         """Why the derivative is not identified (empty if it is), in words."""
         out = []
+        if max(abs(self.value), *map(abs, self.blocks)) <= 1e-9:  # zero to rounding: nothing to fit it to
+            return ["its input never varies in the record"]
         if not 2.0 * self.se <= tolerance * abs(self.value):
             out.append(f"2 se = {200.0 * self.relative_se:.0f} % of the value > {100.0 * tolerance:.0f} %")
         if self.reliability < 1.0 - tolerance:
