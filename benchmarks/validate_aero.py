@@ -41,9 +41,11 @@ flight is then left out): how much of each error the channels' aliasing makes. I
 comparable (the filter smooths such a vane at 0.4 Hz, and their identification takes its samples as instantaneous).
 ``--duration S`` flies every flight for S seconds instead of its scenario's default (140-300 s; the shipped
 flight is then left out): how the errors and the jackknife's standard errors go with the record's length.
+``--noise-free`` records them without the recorder's noise and quantisation (the same flights, the same channel
+rates; the shipped flight is then left out): what is left of each error when the recorder's words are exact.
 
     python benchmarks/validate_aero.py [-o TABLE.md] [--only N] [--single-pass] [--models A320,...] [--seed-offset K]
-                                       [--anti-alias] [--duration S]
+                                       [--anti-alias] [--duration S] [--noise-free]
 """
 
 from __future__ import annotations
@@ -128,10 +130,11 @@ def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
 
 
 def run(only: int | None = None, single_pass: bool = False, models: list[str] | None = None,
-        seed_offset: int = 0, anti_alias: bool = False, duration_s: float | None = None) -> pd.DataFrame:
+        seed_offset: int = 0, anti_alias: bool = False, duration_s: float | None = None,
+        noise_free: bool = False) -> pd.DataFrame:
     """One row for the shipped flight, then one per validation flight (or per flight of each of ``models``; with
-    a ``seed_offset``, ``anti_alias`` or ``duration_s``, the validation flights' seeds plus the offset and no
-    shipped flight)."""
+    a ``seed_offset``, ``anti_alias``, ``duration_s`` or ``noise_free``, the validation flights' seeds plus the
+    offset and no shipped flight)."""
     from turbenv.synth import fly, write_flight
 
     if models:
@@ -146,7 +149,7 @@ def run(only: int | None = None, single_pass: bool = False, models: list[str] | 
             cases += [(f"{model} {name}", scenario, SEED_BASE[model] + offset, {**condition, **options})
                       for name, scenario, offset, options in FLIGHTS]
         rows = []
-    elif seed_offset or anti_alias or duration_s is not None:
+    elif seed_offset or anti_alias or noise_free or duration_s is not None:
         cases = [(name, scenario, seed + seed_offset, options) for name, scenario, seed, options in VALIDATION_FLIGHTS]
         rows = []
     else:
@@ -157,7 +160,8 @@ def run(only: int | None = None, single_pass: bool = False, models: list[str] | 
         t0 = time.perf_counter()
         with tempfile.TemporaryDirectory() as tmp, warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            write_flight(fly(scenario, seed, anti_alias=anti_alias, duration_s=duration_s, **options), Path(tmp))
+            write_flight(fly(scenario, seed, anti_alias=anti_alias, duration_s=duration_s, noise=not noise_free,
+                             quantize=not noise_free, **options), Path(tmp))
             rows.append({"flight": name, "seed": seed, **flight_row(Path(tmp), single_pass)})
         print(f"{name}: {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
     table = pd.DataFrame(rows)
@@ -175,9 +179,10 @@ def main() -> None:
     parser.add_argument("--seed-offset", type=int, default=0, help="fly the validation flights with seeds + K")
     parser.add_argument("--anti-alias", action="store_true", help="the recorder's ideal anti-alias filter on")
     parser.add_argument("--duration", type=float, default=None, help="fly every flight for this many seconds")
+    parser.add_argument("--noise-free", action="store_true", help="record without the recorder's noise and steps")
     args = parser.parse_args()
     table = run(args.only, args.single_pass, args.models.split(",") if args.models else None, args.seed_offset,
-                args.anti_alias, args.duration)
+                args.anti_alias, args.duration, args.noise_free)
     text = markdown_table(table, digits=3)
     print(text)
     if args.output:

@@ -60,18 +60,17 @@ def test_fusion_follows_the_normal_force_between_sparse_vane_samples() -> None:
 
 def test_best_fusion_prefers_the_model_that_predicts_left_out_vane_samples() -> None:
     frame, vane, alpha = _flight(vane_hz=4.0)
-    fused, source = best_fusion(frame, _FlatModel(), vane, 0.01)  # type: ignore[arg-type]
+    fused, source = best_fusion(frame, _FlatModel(), vane, 0.01, linear_fusion(frame, vane, 0.01))  # type: ignore[arg-type]
     flat = fuse_alpha(frame, _FlatModel(), vane, 0.01)
     assert source == "linear" and fused.gcv_rms < flat.gcv_rms
     assert np.sqrt(np.mean((fused.alpha - alpha) ** 2)) < np.sqrt(np.mean((flat.alpha - alpha) ** 2))
 
 
-def test_a_linear_fusion_made_before_is_the_one_best_fusion_makes() -> None:
-    """The fusion's rounds reuse the linear fusion (it depends on no fitted model): the same choice, the same α."""
+def test_without_a_linear_fusion_the_fuzzy_one_is_kept() -> None:
+    """A C_Z without lift slope offers no linear fusion (None), and best_fusion then keeps the fuzzy model's."""
     frame, vane, _ = _flight(vane_hz=4.0)
-    made, source = best_fusion(frame, _FlatModel(), vane, 0.01)  # type: ignore[arg-type]
-    reused, source_again = best_fusion(frame, _FlatModel(), vane, 0.01, linear_fusion(frame, vane, 0.01))  # type: ignore[arg-type]
-    assert source == source_again == "linear"
-    np.testing.assert_array_equal(reused.alpha, made.alpha)
-    flat = frame.assign(CZ=CZ0 + 0.0 * frame["CZ"])  # no lift slope: no linear fusion to offer
+    flat = frame.assign(CZ=CZ0 + 0.0 * frame["CZ"])
     assert linear_fusion(flat, vane, 0.01) is None
+    kept, source = best_fusion(frame, _FlatModel(), vane, 0.01, None)  # type: ignore[arg-type]
+    assert source == "fuzzy"
+    np.testing.assert_array_equal(kept.alpha, fuse_alpha(frame, _FlatModel(), vane, 0.01).alpha)  # type: ignore[arg-type]

@@ -95,16 +95,15 @@ def linear_fusion(frame: pd.DataFrame, vane: Channel, vane_bias: float) -> Fused
 
 
 def best_fusion(
-    frame: pd.DataFrame, aero: NormalForceModel, vane: Channel, vane_bias: float, linear: FusedAlpha | None = None
+    frame: pd.DataFrame, aero: NormalForceModel, vane: Channel, vane_bias: float, linear: FusedAlpha | None
 ) -> tuple[FusedAlpha, str]:
     """The fusion through the fuzzy C_Z or through :class:`LinearNormalForce`, whichever has the lower GCV.
 
     Returns the fusion and which model made it (``"fuzzy"`` or ``"linear"``). ``linear``: the
-    :func:`linear_fusion` of the same frame and vane when it has been made already (made here if None).
+    :func:`linear_fusion` of the same frame's α, q, δe, Mach, C_Z and vane (None where it cannot be made: the
+    fuzzy fusion is then the one). It depends on no fitted model, so a record's is made once for all rounds.
     """
     fuzzy = fuse_alpha(frame, aero, vane, vane_bias)
-    if linear is None:
-        linear = linear_fusion(frame, vane, vane_bias)
     if linear is None:
         return fuzzy, "fuzzy"
     return (linear, "linear") if linear.gcv_rms < fuzzy.gcv_rms else (fuzzy, "fuzzy")

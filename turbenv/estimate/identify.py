@@ -239,8 +239,13 @@ Fitter = Callable[..., FuzzyAerodynamics]
 :func:`fit_aerodynamics`."""
 
 
+def vane_linear_fusion(rec: Reconstruction) -> FusedAlpha | None:
+    """The record's :func:`~turbenv.estimate.alpha.linear_fusion` (its frame, vane and vane bias)."""
+    return linear_fusion(rec.frame, rec.record["aoa"], rec.biases.values.get("aoa_bias", 0.0))
+
+
 def fusion_fitter(rec: Reconstruction, first: FuzzyAerodynamics, n_alpha_mf: int = 5,
-                  quasi_steady: bool = False) -> tuple[Fitter, FusedAlpha]:
+                  quasi_steady: bool = False, *, linear: FusedAlpha | None) -> tuple[Fitter, FusedAlpha]:
     """The second pass's fit, α fused through a C_Z model (:func:`turbenv.estimate.alpha.best_fusion`) giving α̇
     and k₁ and α from the normal force alone as the vane's instrument; and the fusion.
 
@@ -251,7 +256,8 @@ def fusion_fitter(rec: Reconstruction, first: FuzzyAerodynamics, n_alpha_mf: int
     4 Hz vane that does not matter (α from the normal force is only the vane's instrument, whose scale the
     instrumental-variable fit does not see); with a 1 Hz vane the other five models take the fused α as their
     α, and their α derivatives came out low by the attenuation (C_mα -17 to -26 % on the 1 Hz cat-severe and
-    1-cos records, -3 to -20 % through the second pass's instrumented C_Z; README).
+    1-cos records, -3 to -20 % through the second pass's instrumented C_Z; README). ``linear``: the record's
+    :func:`vane_linear_fusion`, the same in every round.
     """
     vane, bias = rec.record["aoa"], rec.biases.values.get("aoa_bias", 0.0)
 
@@ -259,7 +265,6 @@ def fusion_fitter(rec: Reconstruction, first: FuzzyAerodynamics, n_alpha_mf: int
         return partial(fit_aerodynamics, rec, n_alpha_mf, alpha=fusion.alpha, quasi_steady=quasi_steady,
                        alpha_instrument=fusion.alpha_lift)
 
-    linear = linear_fusion(rec.frame, vane, bias)  # the same in every round: made once
     fused, _ = best_fusion(rec.frame, first, vane, bias, linear)
     for _ in range(MAX_FUSIONS - 1):
         again, _ = best_fusion(rec.frame, fit_with(fused)(holdout=False, only=("CZ",)), vane, bias, linear)
@@ -277,9 +282,12 @@ def refit_with_fusion(
     quasi_steady: bool = False,
     holdout: bool = True,
     reference: dict[str, np.ndarray] | None = None,
+    *,
+    linear: FusedAlpha | None,
 ) -> tuple[FuzzyAerodynamics, FusedAlpha]:
-    """The second identification pass (:func:`fusion_fitter`): the models and the fusion."""
-    fit, fused = fusion_fitter(rec, first, n_alpha_mf, quasi_steady)
+    """The second identification pass (:func:`fusion_fitter`; ``linear`` its record's :func:`vane_linear_fusion`):
+    the models and the fusion."""
+    fit, fused = fusion_fitter(rec, first, n_alpha_mf, quasi_steady, linear=linear)
     return fit(holdout=holdout, reference=reference), fused
 
 
@@ -289,7 +297,7 @@ def two_pass_fitter(rec: Reconstruction, n_alpha_mf: int = 5, quasi_steady: bool
     first = fit_aerodynamics(rec, n_alpha_mf, quasi_steady=quasi_steady, holdout=False)
     if first.scores["CZ"]["r2_train"] < MIN_FUSION_R2:
         return partial(fit_aerodynamics, rec, n_alpha_mf, quasi_steady=quasi_steady)
-    return fusion_fitter(rec, first, n_alpha_mf, quasi_steady)[0]
+    return fusion_fitter(rec, first, n_alpha_mf, quasi_steady, linear=vane_linear_fusion(rec))[0]
 
 
 def fit_two_pass(

@@ -19,7 +19,13 @@ from turbenv.aero.aerodynamics import FuzzyAerodynamics
 from turbenv.aircraft.model import Aircraft
 from turbenv.dynamics.frames import angles_from_velocity, earth_to_body_vec
 from turbenv.estimate.alpha import best_fusion
-from turbenv.estimate.identify import MIN_FUSION_R2, fit_aerodynamics, frame_with_alpha, refit_with_fusion
+from turbenv.estimate.identify import (
+    MIN_FUSION_R2,
+    fit_aerodynamics,
+    frame_with_alpha,
+    refit_with_fusion,
+    vane_linear_fusion,
+)
 from turbenv.estimate.integrate import DampingGains, Trajectory, damping_coefficients, run_method
 from turbenv.estimate.reconstruct import Reconstruction, ReconstructionConfig, reconstruct
 from turbenv.estimate.timebase import gcv_scores
@@ -162,9 +168,10 @@ def _estimate_wind(record: FdrRecord, aircraft: Aircraft, config: EstimateConfig
                          f"{MIN_FUSION_R2}): vane used alone")
     elif cfg.fuse_alpha and cfg.method != "classic":
         # refit with α̇ and k₁ from the fused α, α from the normal force as the vane's instrument
-        aero_f, fused = refit_with_fusion(rec, aero, cfg.n_alpha_mf, cfg.quasi_steady)
+        linear = vane_linear_fusion(rec)  # fr_f differs from rec.frame in α̇ and k₁ only, which it does not use
+        aero_f, fused = refit_with_fusion(rec, aero, cfg.n_alpha_mf, cfg.quasi_steady, linear=linear)
         fr_f = frame_with_alpha(rec, fused.alpha)
-        fused, source = best_fusion(fr_f, aero_f, vane, b_alpha)
+        fused, source = best_fusion(fr_f, aero_f, vane, b_alpha, linear)
         # the fusion must predict a vane sample left out at least as well as the vane's own smoothing does (GCV:
         # in-sample scatter would favour the vane spline, which spends far more degrees of freedom on the samples)
         vane_gcv = float(np.sqrt(gcv_scores(vane.time_s, vane.values, np.array([rec.smoothed["aoa"].lam]))[0]))
