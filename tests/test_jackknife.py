@@ -92,6 +92,25 @@ def test_a_frozen_elevator_is_reported_as_not_identifying_cm_de(tmp_path: Path) 
     assert "NOT identified" not in lines["CL_alpha"], result.output  # the lift slope needs no elevator
 
 
+def test_surfaces_constant_to_the_last_digit_are_said_to_never_vary(tmp_path: Path) -> None:
+    """The shipped record with its elevator, aileron and rudder words constant (a recorder's motionless surfaces,
+    no noise): the low-passed columns are constant to rounding, the fit runs, and C_mδe's input never varies."""
+    from turbenv.cli import cli
+
+    frame = pd.read_csv(DEFAULT_FLIGHT / "fdr.csv")
+    for column in ("elev_deg", "ail_deg", "rud_deg"):
+        rows = frame[column].notna()
+        frame.loc[rows, column] = frame.loc[rows, column].iloc[0]
+    frame.to_csv(tmp_path / "fdr.csv", index=False)
+    result = CliRunner().invoke(cli, ["fit-aero", str(tmp_path / "fdr.csv"), "--aircraft",
+                                       str(DEFAULT_FLIGHT / "aircraft.json"), "-o", str(tmp_path / "m.json"),
+                                       "--quasi-steady", "--jackknife"])
+    assert result.exit_code == 0, result.output
+    lines = {line.split(":")[0].strip(): line for line in result.output.splitlines() if "jackknife se" in line}
+    assert lines["Cm_elev"].endswith("NOT identified by this record (its input never varies in the record)")
+    assert "NOT identified" not in lines["CL_alpha"], result.output
+
+
 def test_alpha_derivatives_fitted_without_the_instrument_are_not_identified(tmp_path: Path) -> None:
     """The shipped record with 0.2 g of noise added to n_z: its C_Z model carries too little of α to be inverted
     (training R² < 0.8), α is fitted by least squares on the vane, and the α derivatives are flagged by their
