@@ -145,7 +145,7 @@ def test_failures_inside_the_batch_are_reported_and_it_goes_on(
     aircraft = write_aircraft(tmp_path / "aircraft.json")
     real_sha = batch.sha256_of
 
-    def diverges(*args: object) -> int:
+    def diverges(*args: object) -> tuple[int, list[str]]:
         raise FloatingPointError("the integration diverged")
 
     def unreadable(path: Path) -> str:
@@ -161,3 +161,16 @@ def test_failures_inside_the_batch_are_reported_and_it_goes_on(
         f"turbenv: error: {b}: cannot read or write (Permission denied)",
         "turbenv: error: 2 of 2 files failed (see the errors above)",
     ]
+
+
+def test_a_files_warnings_are_printed_with_its_name(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """What the reconstruction warns of (e.g. too little calm air for the vane bias) reaches stderr, per file."""
+    fdr = write_flight(tmp_path / "in" / "a.csv", 60.0)
+    aircraft = write_aircraft(tmp_path / "aircraft.json")
+    monkeypatch.setattr(batch, "estimate_one", lambda *args: (480, ["the vane bias rests on little calm air"]))
+    assert main(["estimate-batch", str(tmp_path / "in"), "--aircraft", str(aircraft), "-o", str(tmp_path)]) in (0, None)
+    captured = capsys.readouterr()
+    assert captured.err.splitlines() == [f"turbenv: warning: {fdr}: the vane bias rests on little calm air"]
+    assert _summary(captured.out) == (1, 0, 0)

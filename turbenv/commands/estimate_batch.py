@@ -110,14 +110,16 @@ class BatchSummary:
                 f"(already complete), {len(self.failed)} failed")
 
 
-def estimate_one(fdr: Path, aircraft_path: Path, mapping: str | None, output: Path, key: dict[str, Any]) -> int:
-    """Estimate one file into ``output`` (atomically, with metadata); return its number of rows."""
+def estimate_one(fdr: Path, aircraft_path: Path, mapping: str | None, output: Path,
+                 key: dict[str, Any]) -> tuple[int, list[str]]:
+    """Estimate one file into ``output`` (atomically, with metadata); return its number of rows and the
+    reconstruction's warnings (e.g. too little calm air for the vane bias)."""
     from turbenv.estimate.wind import EstimateConfig, estimate_wind
 
     record, aircraft = load_inputs(str(fdr), str(aircraft_path), mapping)
     est = estimate_wind(record, aircraft, EstimateConfig(method=key["method"], progress=False))
     write_csv(est.to_frame(), output, {**est.metadata, "batch": key})
-    return len(est.t)
+    return len(est.t), list(est.reconstruction.warnings)
 
 
 def run_batch(files: Sequence[Path], aircraft_path: Path, outdir: Path, method: str,
@@ -134,7 +136,7 @@ def run_batch(files: Sequence[Path], aircraft_path: Path, outdir: Path, method: 
                 click.echo(f"{head}: skipped, {output} is complete")
                 continue
             start = time.perf_counter()
-            rows = estimate_one(fdr, aircraft_path, mapping, output, key)
+            rows, warned = estimate_one(fdr, aircraft_path, mapping, output, key)
         except InputError as exc:
             summary.failed.append(fdr)
             click.echo(f"turbenv: error: {exc.one_line()}", err=True)
@@ -148,6 +150,8 @@ def run_batch(files: Sequence[Path], aircraft_path: Path, outdir: Path, method: 
             click.echo(f"turbenv: error: {fdr}: estimation failed ({type(exc).__name__}: {exc})", err=True)
             continue
         summary.estimated.append(fdr)
+        for warning in warned:
+            click.echo(f"turbenv: warning: {fdr}: {warning}", err=True)
         click.echo(f"{head}: wrote {output} ({rows} rows, {time.perf_counter() - start:.1f} s)")
     return summary
 
