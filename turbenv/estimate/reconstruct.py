@@ -16,6 +16,7 @@ from turbenv import atmosphere as atm
 from turbenv.aero.thrust import ThrustModel, calibrate_scale
 from turbenv.aircraft.model import Aircraft
 from turbenv.dynamics.frames import angles_from_velocity, body_to_earth, earth_to_body_vec
+from turbenv.errors import InputError
 from turbenv.estimate.bias import (
     BiasResult,
     calm_air_warning,
@@ -30,6 +31,9 @@ from turbenv.fdr.record import FdrRecord
 
 G0 = 9.80665
 EARTH_RADIUS = 6356766.0
+MIN_RECORD_S = 10.0
+"""Shortest record the reconstruction takes: the calm-air weights of the vane bias are 10-s local variances
+(:func:`~turbenv.estimate.bias.calm_weights`), and a shorter record holds no calm stretch to judge by."""
 
 
 @dataclass
@@ -113,6 +117,11 @@ def _low_pass(x: np.ndarray, dt: float, tau: float) -> np.ndarray:
 def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionConfig | None = None) -> Reconstruction:
     """Run steps 1-4 of the method on a record (see the module docstring)."""
     cfg = config or ReconstructionConfig()
+    span = float(record.time_s[-1] - record.time_s[0])
+    if span < MIN_RECORD_S:
+        last = max(int(ch.rows[-1]) for ch in record.channels.values() if ch.rows.size)
+        raise InputError(f"the record spans {record.time_s[0]:g} to {record.time_s[-1]:g} s ({span:g} s); the "
+                         f"estimator needs at least {MIN_RECORD_S:g} s", record.path, column="time_s", row=last)
     notes: list[str] = list(record.notes)
     warned: list[str] = []
     t = record.time_s

@@ -165,6 +165,7 @@ def fdr_cases() -> dict[str, bytes | str]:
         "fdr_mapped_units_kind.csv": text_of(rename(c, "nz_g", "VRTG")),
         "fdr_mapped_aoa_in_rad.csv": text_of(rename(c, "aoa_deg", "AOA")),
         "fdr_mapped_alt_in_m.csv": text_of(rename(c, "alt_ft", "ALT_STD")),
+        "fdr_too_short.csv": edited(lambda c: None),  # valid to the contract, too short to estimate
     }
 
 
