@@ -34,6 +34,9 @@ EARTH_RADIUS = 6356766.0
 MIN_RECORD_S = 10.0
 """Shortest record the reconstruction takes: the calm-air weights of the vane bias are 10-s local variances
 (:func:`~turbenv.estimate.bias.calm_weights`), and a shorter record holds no calm stretch to judge by."""
+MIN_VANE_SAMPLES = 20
+"""Fewest vane samples: a slow vane's instants are the identification's rows, and its regularisation is chosen by
+5-fold cross-validation on the three quarters of them left after the time-blocked hold-out."""
 
 
 @dataclass
@@ -122,6 +125,10 @@ def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionCon
         last = max(int(ch.rows[-1]) for ch in record.channels.values() if ch.rows.size)
         raise InputError(f"the record spans {record.time_s[0]:g} to {record.time_s[-1]:g} s ({span:g} s); the "
                          f"estimator needs at least {MIN_RECORD_S:g} s", record.path, column="time_s", row=last)
+    vane = record["aoa"]
+    if vane.values.size < MIN_VANE_SAMPLES:
+        raise InputError(f"{vane.values.size} samples in the record; the identification needs at least "
+                         f"{MIN_VANE_SAMPLES}", record.path, column=vane.column, row=int(vane.rows[-1]))
     notes: list[str] = list(record.notes)
     warned: list[str] = []
     t = record.time_s

@@ -50,6 +50,15 @@ def put(column: str, row: int, value: str) -> Callable[[Cells], None]:
     return edit
 
 
+def one_hertz(column: str) -> Callable[[Cells], None]:
+    """An edit that keeps one sample a second of an 8 Hz file's column (every 8th row), the others empty."""
+
+    def edit(c: Cells) -> None:
+        c[column] = [v if k % 8 == 0 else "" for k, v in enumerate(c[column])]
+
+    return edit
+
+
 def drop_rows(start: int, count: int) -> Callable[[Cells], None]:
     def edit(c: Cells) -> None:
         for column in c.values():
@@ -166,6 +175,7 @@ def fdr_cases() -> dict[str, bytes | str]:
         "fdr_mapped_aoa_in_rad.csv": text_of(rename(c, "aoa_deg", "AOA")),
         "fdr_mapped_alt_in_m.csv": text_of(rename(c, "alt_ft", "ALT_STD")),
         "fdr_too_short.csv": edited(lambda c: None),  # valid to the contract, too short to estimate
+        "fdr_vane_1hz_too_few.csv": edited(one_hertz("aoa_deg"), seconds=12.0),  # 12 vane samples
     }
 
 
