@@ -66,12 +66,12 @@ from turbenv.aircraft import load_aircraft
 from turbenv.estimate.identify import fit_aerodynamics, fit_two_pass, identification_frame, trim_inputs
 from turbenv.estimate.jackknife import derivative_jackknife
 from turbenv.estimate.reconstruct import reconstruct
+from turbenv.estimate.reliability import MIN_ELEVATOR_MOTION_RAD, elevator_motion
 from turbenv.estimate.validation import VALIDATION_FLIGHTS, markdown_table, read_truth, truth_coefficients
 from turbenv.fdr import read_fdr
 from turbenv.paths import DEFAULT_FLIGHT
 
 DERIVATIVES = (("CL_alpha", "CL_alpha"), ("Cm_alpha", "Cm_alpha_motion"), ("Cm_elev", "Cm_de_motion"))
-MIN_ELEVATOR_STD_RAD = np.radians(0.1)
 
 
 def jsbsim_least_squares(truth: pd.DataFrame, chord_m: float) -> dict[str, float]:
@@ -109,7 +109,7 @@ def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
         mine = {k: d.value for k, d in spread.items()}
     theirs = json.loads((folder / "meta.json").read_text())["derivatives_per_rad"]
     ols = jsbsim_least_squares(truth, rec.aircraft.chord_m)
-    moving = float(train["elev"].std()) >= MIN_ELEVATOR_STD_RAD
+    moving = elevator_motion(train) >= MIN_ELEVATOR_MOTION_RAD
     for ours, jsb in DERIVATIVES:
         compared = moving or ours != "Cm_elev"
         row[f"{ours}_err_pct"] = 100.0 * (mine[ours] / theirs[jsb] - 1.0) if compared else float("nan")

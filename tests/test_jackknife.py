@@ -108,6 +108,7 @@ def test_surfaces_constant_to_the_last_digit_are_said_to_never_vary(tmp_path: Pa
     assert result.exit_code == 0, result.output
     lines = {line.split(":")[0].strip(): line for line in result.output.splitlines() if "jackknife se" in line}
     assert lines["Cm_elev"].endswith("NOT identified by this record (its input never varies in the record)")
+    assert "turbenv: warning: the elevator moves 0.000° RMS in the identification band" in result.stderr
     assert "NOT identified" not in lines["CL_alpha"], result.output
 
 

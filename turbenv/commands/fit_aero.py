@@ -46,6 +46,14 @@ def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[fl
     fit = fit_aerodynamics if single_pass else fit_two_pass
     aero = fit(rec, n_alpha_mf, quasi_steady=quasi_steady, reference=reference)
     aero.save(output)
+    from turbenv.estimate.identify import identification_frame
+    from turbenv.estimate.reliability import MIN_ELEVATOR_MOTION_RAD, elevator_motion
+
+    motion = elevator_motion(identification_frame(rec)[0])
+    if motion < MIN_ELEVATOR_MOTION_RAD:
+        click.echo(f"turbenv: warning: the elevator moves {np.degrees(motion):.3f}° RMS in the identification band "
+                   f"(under {np.degrees(MIN_ELEVATOR_MOTION_RAD):g}°): C_mδe is the recorder's noise, not the "
+                   "aircraft's, and the models are no plant for the env's elevator", err=True)
     for coef, s in aero.scores.items():
         against = f", held-out R² {s['r2_test_reference']:.3f} against the truth" if reference else ""
         click.echo(f"{coef:>2}: R train {s['R_train']:.3f}  R held-out {s['R_test']:.3f}  "

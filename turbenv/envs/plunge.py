@@ -26,7 +26,7 @@ from turbenv.envs.scenario import (
     resolve_spec,
     wind_file_list,
 )
-from turbenv.envs.trim import in_steady_wind, trim_level
+from turbenv.envs.trim import elevator_power, in_steady_wind, trim_level
 
 DEG = math.pi / 180.0
 #: (name, scale) of the fixed part of the observation: the value divided by the scale
@@ -166,6 +166,12 @@ class TurbulencePlungeEnv(gym.Env):
         aero = model if isinstance(model, FuzzyAerodynamics) else FuzzyAerodynamics.load(model or DEFAULT_MODEL)
         self.plant = AircraftPlant(aero, replace(plant_config or PlantConfig(), lateral=bool(lateral)))
         self.trim = trim_level(self.plant)
+        power = elevator_power(self.plant, self.trim.state, self.trim.command)
+        if not power < 0.0:
+            raise ValueError(f"the model's elevator pitches the wrong way or not at all (dq̇/dδe = {power:+.3g} 1/s² "
+                             "at trim; trailing edge down must pitch the nose down): were its models fitted on a "
+                             "record whose elevator hardly moved? (`turbenv fit-aero --jackknife` says whether the "
+                             "record identifies C_mδe)")
         self.channels = make_channels(controls, self.trim.elevator, self.trim.throttle, elevator_range_deg,
                                       aileron_range_deg, throttle_range)
         self.records = [read_wind_csv(p) for p in wind_file_list(wind_files or DEFAULT_WIND)]

@@ -97,9 +97,24 @@ def trim_level(plant: AircraftPlant, airspeed: float | None = None, altitude: fl
     x, cmd, aux, res = solution(sol.x)
     worst = float(np.max(np.abs(res)))
     if not worst <= TRIM_TOLERANCE:
+        why = ("; the model's pitching moment does not move with the elevator (C_mδe = 0: were its models fitted "
+               "on a record whose elevator never moved?)" if abs(elevator_power(plant, x, cmd)) < 1e-6 else "")
         raise RuntimeError(f"no level trim at V_a = {va:.1f} m/s, altitude {alt:.0f} m: residual {worst:.2e} "
-                           f"(α, elevator, throttle = {np.array2string(sol.x, precision=4)})")
+                           f"(α, elevator, throttle = {np.array2string(sol.x, precision=4)}){why}")
     return TrimPoint(x, cmd, float(sol.x[2]), va, alt, aux, worst)
+
+
+def elevator_power(plant: AircraftPlant, state: np.ndarray, command: np.ndarray, step_rad: float = 0.01) -> float:
+    """dq̇/dδe (1/s²) of ``plant`` at a state and command (e.g. a trim's), by central differences of the elevator
+    (state and command alike). Negative for a working elevator: trailing edge down (positive) pitches nose down."""
+
+    def qdot(de: float) -> float:
+        x, cmd = state.copy(), command.copy()
+        x[K.ELEV] += de
+        cmd[0] += de
+        return float(plant.evaluate(0.0, x, cmd, WindTrack.still())[0][4])
+
+    return (qdot(step_rad) - qdot(-step_rad)) / (2.0 * step_rad)
 
 
 def in_steady_wind(state: np.ndarray, wind_up: float) -> np.ndarray:

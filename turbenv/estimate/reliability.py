@@ -56,6 +56,10 @@ EXCITATION_WINDOW_S = 60.0
 """Span of the local reliability of q (:func:`excitation_weights`): many short periods (~4 s on a jet transport
 in cruise) and filter lengths, well inside the slow drift's 10 minutes
 (:data:`~turbenv.aero.aerodynamics.DRIFT_PERIOD_S`)."""
+MIN_ELEVATOR_MOTION_RAD = float(np.radians(0.1))
+"""Least RMS motion of the elevator in the identification band for C_mδe to rest on it: below it (a stick-fixed
+record, the recorder's 0.05° noise and 13-bit steps alone) the fitted C_mδe is the noise's, of either sign
+(+3.0 per rad on the validation's Dryden light stick-fixed record, whose env plant then pitched the wrong way)."""
 WEIGHT_FLOOR = 0.05
 """Least row weight: a calm stretch still counts a little, so that no cross-validation or jackknife block is empty."""
 
@@ -93,6 +97,12 @@ def rate_reliability(rec: Reconstruction, frame: pd.DataFrame, how: Treatment,
     vif = float(variance_inflation(Xw)[k])
     noise = rate_noise_variance(rec, how) if noise_var is None else noise_var
     return float(np.clip(1.0 - noise * vif / var, 0.0, 1.0))
+
+
+def elevator_motion(frame: pd.DataFrame) -> float:
+    """RMS of the elevator on an identification frame (filtered and on the identification's rows), rad: compared
+    with :data:`MIN_ELEVATOR_MOTION_RAD` it says whether the record can determine C_mδe at all."""
+    return float(frame["elev"].std())
 
 
 def excitation_weights(rec: Reconstruction, frame: pd.DataFrame, how: Treatment,
