@@ -16,17 +16,25 @@ from turbenv.envs.trim import elevator_power
 from turbenv.paths import DEFAULT_MODEL
 
 
+def _scaled_file(tmp_path: Path, coefficient: str, factor: float, column: str | None = None) -> Path:
+    """The default models' file with one model's rule coefficients (of one input ``column``, or all of them)
+    multiplied by ``factor``."""
+    d = json.loads(DEFAULT_MODEL.read_text())
+    model = d["models"][coefficient]
+    coefficients = np.asarray(model["coefficients"], dtype=float)
+    if column is None:
+        coefficients *= factor
+    else:
+        coefficients[:, 1 + model["input_names"].index(column)] *= factor  # the intercept comes first
+    model["coefficients"] = coefficients.tolist()
+    path = tmp_path / f"models_{coefficient}_{column}_{factor:g}.json"
+    path.write_text(json.dumps(d))
+    return path
+
+
 def _with_cm_elevator(tmp_path: Path, factor: float) -> FuzzyAerodynamics:
     """The default models with the C_m model's elevator coefficients (every rule) multiplied by ``factor``."""
-    d = json.loads(DEFAULT_MODEL.read_text())
-    cm = d["models"]["Cm"]
-    k = 1 + cm["input_names"].index("elev")  # the intercept comes first
-    coefficients = np.asarray(cm["coefficients"], dtype=float)
-    coefficients[:, k] *= factor
-    cm["coefficients"] = coefficients.tolist()
-    path = tmp_path / f"models_{factor:g}.json"
-    path.write_text(json.dumps(d))
-    return FuzzyAerodynamics.load(path)
+    return FuzzyAerodynamics.load(_scaled_file(tmp_path, "Cm", factor, "elev"))
 
 
 def test_the_default_models_elevator_pitches_the_nose_down() -> None:
@@ -44,3 +52,22 @@ def test_an_elevator_without_effect_is_refused(tmp_path: Path) -> None:
     with pytest.raises((ValueError, RuntimeError), match=r"elevator pitches the wrong way or not at all|"
                                                           r"does not move with the elevator \(C_mδe = 0"):
         TurbulencePlungeEnv(model=_with_cm_elevator(tmp_path, 0.0))
+
+
+@pytest.mark.parametrize(("coefficient", "factor", "column", "says"), [
+    ("Cm", -1.0, "elev", "the model's elevator pitches the wrong way or not at all"),
+    ("CZ", 0.01, None, "no level trim at V_a"),  # a hundredth of the lift: no α holds the weight
+])
+def test_replay_of_a_model_that_cannot_fly_exits_2_with_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], coefficient: str, factor: float, column: str | None,
+    says: str,
+) -> None:
+    from turbenv.cli import main
+    from turbenv.paths import DEFAULT_WIND
+
+    model = _scaled_file(tmp_path, coefficient, factor, column)
+    out = tmp_path / "replay"
+    assert main(["replay", str(DEFAULT_WIND), "--model", str(model), "-o", str(out), "--max-steps", "5"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"turbenv: error: {says}"), err
+    assert not out.exists()

@@ -91,7 +91,7 @@ def replay(wind: str, policy: str, algo: str, model_path: str | None, controls: 
     try:
         env = TurbulencePlungeEnv(model=model_path, wind_files=wind, controls=channels, randomize=False,
                                   lateral="aileron" in channels)
-    except ValueError as exc:
+    except (ValueError, RuntimeError) as exc:  # bad options, or a model that cannot trim or fly
         if isinstance(exc, InputError):
             raise
         raise click.ClickException(str(exc)) from exc
