@@ -277,3 +277,18 @@ def test_scenario_table_is_complete():
     assert set(SCENARIOS) == {"cat-severe", "dryden", "von-karman", "one-minus-cosine"}
     with pytest.raises(ValueError, match="unknown scenario"):
         fly("calm", 1, duration_s=1.0)
+
+
+@pytest.mark.parametrize(("args", "says"), [
+    (["--seed", "1", "--duration", "0"], "Invalid value for '--duration'"),
+    (["--seed", "-1"], "Invalid value for '--seed'"),
+    (["--seed", "1", "--mach", "3"], "Invalid value for '--mach'"),
+    (["--seed", "1", "--mach", "0.95", "--altitude", "45000", "--duration", "5"], "JSBSim trim failed at 45000.0 ft"),
+])
+def test_synth_refuses_what_it_cannot_fly_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                      args: list[str], says: str) -> None:
+    out = tmp_path / "flight"
+    assert main(["synth", "--scenario", "dryden", *args, "--out", str(out)]) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert err[-1].lstrip().startswith("turbenv: error: ") and says in err[-1], err
+    assert not out.exists()

@@ -7,9 +7,11 @@ import click
 
 @click.command("synth")
 @click.option("--scenario", required=True, help="cat-severe, dryden, von-karman or one-minus-cosine.")
-@click.option("--seed", type=int, required=True, help="Seed of the wind, the pilot inputs and the sensor noise.")
+@click.option("--seed", type=click.IntRange(min=0), required=True,
+              help="Seed of the wind, the pilot inputs and the sensor noise.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True, help="Output directory.")
-@click.option("--duration", type=float, default=None, help="Record length, s (default: the scenario's).")
+@click.option("--duration", type=click.FloatRange(min=0.0, min_open=True), default=None,
+              help="Record length, s (default: the scenario's).")
 @click.option("--aoa-rate", type=click.Choice(["4", "1"]), default="4", show_default=True, help="Vane rate, Hz.")
 @click.option("--stick-fixed", is_flag=True, help="Hold the trim surfaces and throttle (no autopilot, no doublets).")
 @click.option("--vane-bias", type=float, default=0.0, show_default=True, help="Angle-of-attack vane bias, deg.")
@@ -18,8 +20,10 @@ import click
 @click.option("--no-quantize", is_flag=True, help="No quantisation of the recorded values.")
 @click.option("--rates", is_flag=True, help="Record body rates p, q, r (8 Hz).")
 @click.option("--severity", type=click.Choice(["light", "moderate", "severe"]), default="moderate", show_default=True)
-@click.option("--altitude", "altitude_ft", type=float, default=33000.0, show_default=True, help="Trim altitude, ft.")
-@click.option("--mach", type=float, default=0.78, show_default=True, help="Trim Mach number.")
+@click.option("--altitude", "altitude_ft", type=click.FloatRange(min=0.0, max=60000.0), default=33000.0,
+              show_default=True, help="Trim altitude, ft.")
+@click.option("--mach", type=click.FloatRange(min=0.1, max=0.99), default=0.78, show_default=True,
+              help="Trim Mach number.")
 @click.option("--heading", "heading_deg", type=float, default=90.0, show_default=True, help="Heading, deg true.")
 @click.option("--model", default="737", show_default=True, help="JSBSim aircraft: 737, A320, B747, 787-8 or MD11.")
 @click.option("--anti-alias", is_flag=True, help="Low-pass each channel before sampling it (ideal, zero phase).")
@@ -56,25 +60,28 @@ def synth(
         raise click.BadParameter(f"choose from {', '.join(MODELS)}", param_hint="--model")
     total = SCENARIOS[scenario].default_duration_s if duration is None else duration
     with tqdm(total=round(total), unit="s", desc=f"synth {model} {scenario}", leave=False) as bar:
-        flight = fly(
-            scenario,
-            seed,
-            duration_s=duration,
-            aoa_rate_hz=float(aoa_rate),
-            stick_fixed=stick_fixed,
-            vane_bias_deg=vane_bias,
-            accel_bias_g=tuple(accel_bias),
-            noise=not no_noise,
-            quantize=not no_quantize,
-            rates=rates,
-            severity=severity,
-            altitude_ft=altitude_ft,
-            mach=mach,
-            heading_deg=heading_deg,
-            model=model,
-            anti_alias=anti_alias,
-            progress=bar.update,
-        )
+        try:
+            flight = fly(
+                scenario,
+                seed,
+                duration_s=duration,
+                aoa_rate_hz=float(aoa_rate),
+                stick_fixed=stick_fixed,
+                vane_bias_deg=vane_bias,
+                accel_bias_g=tuple(accel_bias),
+                noise=not no_noise,
+                quantize=not no_quantize,
+                rates=rates,
+                severity=severity,
+                altitude_ft=altitude_ft,
+                mach=mach,
+                heading_deg=heading_deg,
+                model=model,
+                anti_alias=anti_alias,
+                progress=bar.update,
+            )
+        except RuntimeError as exc:  # JSBSim could not trim the model at that condition
+            raise click.ClickException(str(exc)) from exc
     paths = write_flight(flight, out_dir, truth_rate_hz=float(truth_rate))
     peak = flight.meta["peak_nz_g"]["fdr"]
     click.echo(f"wrote {', '.join(str(p) for p in paths.values())} (peak nz {peak:.3f} g)")
