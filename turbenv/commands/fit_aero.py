@@ -14,7 +14,8 @@ from turbenv.commands._common import fdr_arguments, load_inputs
 @fdr_arguments
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False), help="Model file (JSON).")
 @click.option("--plots", type=click.Path(file_okay=False), default=None, help="Folder for the Fig. 1-2 plots.")
-@click.option("--n-alpha-mf", default=5, show_default=True, help="Membership functions on alpha.")
+@click.option("--n-alpha-mf", type=click.IntRange(min=1), default=5, show_default=True,
+              help="Membership functions on alpha.")
 @click.option("--quasi-steady", is_flag=True, help="Leave out the unsteady inputs (alpha-dot, k1, beta-dot, k2).")
 @click.option("--single-pass", is_flag=True,
               help="Least squares on the vane's α only (no second pass with α from the normal force as instrument).")

@@ -72,8 +72,10 @@ def run_episode(env: Any, policy: Callable[[np.ndarray], np.ndarray], seed: int,
 @click.option("--model", "model_path", type=click.Path(dir_okay=False), default=None,
               help="Fuzzy-model file (default: the shipped flight's).")
 @click.option("--controls", default="elevator", show_default=True, help="Comma-separated action channels.")
-@click.option("--seed", default=0, show_default=True, help="Seed of the env and of the random policy.")
-@click.option("--max-steps", type=int, default=None, help="Stop after this many steps (default: whole record).")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Seed of the env and of the random policy.")
+@click.option("--max-steps", type=click.IntRange(min=1), default=None,
+              help="Stop after this many steps (default: whole record).")
 @click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False), default="out/replay", show_default=True,
               help="Output folder (trajectory.csv, replay.png).")
 def replay(wind: str, policy: str, algo: str, model_path: str | None, controls: str, seed: int,
