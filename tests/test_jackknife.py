@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from click.testing import CliRunner
+from click.testing import CliRunner, Result
 
 from turbenv.aircraft import load_aircraft
 from turbenv.estimate.jackknife import (
@@ -73,21 +73,26 @@ def test_the_shipped_flight_identifies_its_lift_slope_and_says_why_not_its_momen
         assert spread[name].doubts() == [f"its regressors' reliability {spread[name].reliability:.2f} < 0.80"]
 
 
-def test_a_frozen_elevator_is_reported_as_not_identifying_cm_de(tmp_path: Path) -> None:
-    # the shipped record with its elevator channel held at the median (plus 0.01° noise): nothing moves it
+def _jackknife_of(frame: pd.DataFrame, tmp_path: Path) -> tuple[Result, dict[str, str]]:
+    """``fit-aero --quasi-steady --jackknife`` of an edited shipped record: the run and its derivative lines."""
     from turbenv.cli import cli
 
-    frame = pd.read_csv(DEFAULT_FLIGHT / "fdr.csv")
-    v = frame["elev_deg"].to_numpy()
-    rows = np.isfinite(v)
-    noise = 0.01 * np.random.default_rng(0).standard_normal(rows.sum())
-    frame.loc[rows, "elev_deg"] = np.round(np.nanmedian(v) + noise, 3)
     frame.to_csv(tmp_path / "fdr.csv", index=False)
     result = CliRunner().invoke(cli, ["fit-aero", str(tmp_path / "fdr.csv"), "--aircraft",
                                        str(DEFAULT_FLIGHT / "aircraft.json"), "-o", str(tmp_path / "m.json"),
                                        "--quasi-steady", "--jackknife"])
     assert result.exit_code == 0, result.output
-    lines = {line.split(":")[0].strip(): line for line in result.output.splitlines() if "jackknife se" in line}
+    return result, {line.split(":")[0].strip(): line for line in result.output.splitlines() if "jackknife se" in line}
+
+
+def test_a_frozen_elevator_is_reported_as_not_identifying_cm_de(tmp_path: Path) -> None:
+    # the shipped record with its elevator channel held at the median (plus 0.01° noise): nothing moves it
+    frame = pd.read_csv(DEFAULT_FLIGHT / "fdr.csv")
+    v = frame["elev_deg"].to_numpy()
+    rows = np.isfinite(v)
+    noise = 0.01 * np.random.default_rng(0).standard_normal(rows.sum())
+    frame.loc[rows, "elev_deg"] = np.round(np.nanmedian(v) + noise, 3)
+    result, lines = _jackknife_of(frame, tmp_path)
     assert "NOT identified" in lines["Cm_elev"] and "2 se = " in lines["Cm_elev"], result.output  # the spread
     assert "NOT identified" not in lines["CL_alpha"], result.output  # the lift slope needs no elevator
 
@@ -95,18 +100,11 @@ def test_a_frozen_elevator_is_reported_as_not_identifying_cm_de(tmp_path: Path) 
 def test_surfaces_constant_to_the_last_digit_are_said_to_never_vary(tmp_path: Path) -> None:
     """The shipped record with its elevator, aileron and rudder words constant (a recorder's motionless surfaces,
     no noise): the low-passed columns are constant to rounding, the fit runs, and C_mδe's input never varies."""
-    from turbenv.cli import cli
-
     frame = pd.read_csv(DEFAULT_FLIGHT / "fdr.csv")
     for column in ("elev_deg", "ail_deg", "rud_deg"):
         rows = frame[column].notna()
         frame.loc[rows, column] = frame.loc[rows, column].iloc[0]
-    frame.to_csv(tmp_path / "fdr.csv", index=False)
-    result = CliRunner().invoke(cli, ["fit-aero", str(tmp_path / "fdr.csv"), "--aircraft",
-                                       str(DEFAULT_FLIGHT / "aircraft.json"), "-o", str(tmp_path / "m.json"),
-                                       "--quasi-steady", "--jackknife"])
-    assert result.exit_code == 0, result.output
-    lines = {line.split(":")[0].strip(): line for line in result.output.splitlines() if "jackknife se" in line}
+    result, lines = _jackknife_of(frame, tmp_path)
     assert lines["Cm_elev"].endswith("NOT identified by this record (its input never varies in the record)")
     assert "turbenv: warning: the elevator moves 0.000° RMS in the identification band" in result.stderr
     assert "NOT identified" not in lines["CL_alpha"], result.output
