@@ -45,7 +45,9 @@ def test_one_line_per_channel_in_the_file_unit(fdr: Path, capsys: pytest.Capture
     assert table["cas_kt"] == ["1", "Hz", "2", "samples", "min", "250", "max", "250", "kt"]
     assert table["sat_c"] == ["1", "Hz", "2", "samples", "min", "-48", "max", "-40", "degC"]
     assert table["gw_kg"] == ["-", "Hz", "1", "samples", "min", "62000", "max", "62000", "kg"]
-    assert err == "turbenv: ignored columns (unknown or empty): remark\n"
+    assert err == ("turbenv: ignored columns (unknown or empty): remark\n"
+                   f"turbenv: warning: {fdr}: column 'time_s', line 17: the record spans 0 to 1.875 s (1.875 s); the "
+                   "estimator needs at least 10 s (the file is valid; the estimator cannot use it)\n")
 
 
 def test_mapping_option(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -60,7 +62,9 @@ def test_mapping_option(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
     table = {_fields(line)[0]: _fields(line)[1:] for line in out.splitlines()}
     assert table["ALT"] == ["1", "Hz", "4", "samples", "min", "9000", "max", "9003", "m"]
     assert table["MACH"] == ["1", "Hz", "4", "samples", "min", "0.7", "max", "0.73"]
-    assert "T" not in table and err == ""
+    assert "T" not in table
+    assert err == (f"turbenv: warning: {fdr}: column 'T', line 5: the record spans 0 to 3 s (3 s); the estimator "
+                   "needs at least 10 s (the file is valid; the estimator cannot use it)\n")
 
 
 def test_bad_mapping_exits_2(fdr: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

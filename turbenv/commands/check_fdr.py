@@ -44,3 +44,10 @@ def check_fdr(file: Path, mapping: Path | None) -> None:
         click.echo(channel_line(channel))
     if record.extra:
         click.echo(f"turbenv: ignored columns (unknown or empty): {', '.join(record.extra)}", err=True)
+    from turbenv.errors import InputError
+    from turbenv.estimate.reconstruct import check_length
+
+    try:
+        check_length(record)
+    except InputError as exc:  # valid to the contract, too short for the estimator
+        click.echo(f"turbenv: warning: {exc.one_line()} (the file is valid; the estimator cannot use it)", err=True)

@@ -117,18 +117,26 @@ def _low_pass(x: np.ndarray, dt: float, tau: float) -> np.ndarray:
     return sosfiltfilt(sos, x, axis=0)
 
 
-def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionConfig | None = None) -> Reconstruction:
-    """Run steps 1-4 of the method on a record (see the module docstring)."""
-    cfg = config or ReconstructionConfig()
+def check_length(record: FdrRecord) -> None:
+    """Raise InputError (file, column, last line) when the record is too short for the method: under
+    :data:`MIN_RECORD_S` or under :data:`MIN_VANE_SAMPLES` vane samples."""
     span = float(record.time_s[-1] - record.time_s[0])
     if span < MIN_RECORD_S:
         last = max(int(ch.rows[-1]) for ch in record.channels.values() if ch.rows.size)
         raise InputError(f"the record spans {record.time_s[0]:g} to {record.time_s[-1]:g} s ({span:g} s); the "
-                         f"estimator needs at least {MIN_RECORD_S:g} s", record.path, column="time_s", row=last)
+                         f"estimator needs at least {MIN_RECORD_S:g} s", record.path, column=record.time_column,
+                         row=last)
     vane = record["aoa"]
     if vane.values.size < MIN_VANE_SAMPLES:
         raise InputError(f"{vane.values.size} samples in the record; the identification needs at least "
                          f"{MIN_VANE_SAMPLES}", record.path, column=vane.column, row=int(vane.rows[-1]))
+
+
+def reconstruct(record: FdrRecord, aircraft: Aircraft, config: ReconstructionConfig | None = None) -> Reconstruction:
+    """Run steps 1-4 of the method on a record (see the module docstring); a record too short for it is an
+    InputError (:func:`check_length`)."""
+    cfg = config or ReconstructionConfig()
+    check_length(record)
     notes: list[str] = list(record.notes)
     warned: list[str] = []
     t = record.time_s

@@ -94,7 +94,8 @@ def read_fdr(path: str | Path, mapping: str | Path | FdrMapping | Mapping[str, A
     for column in extra_columns:
         extra[column] = np.full(time_s.size, np.nan)
         extra[column][tick] = pd.to_numeric(table[col[column]].str.strip(), errors="coerce").to_numpy(dtype=float)
-    record = FdrRecord(path=path, time_s=time_s, channels=channels, extra=extra, notes=[])
+    record = FdrRecord(path=path, time_s=time_s, channels=channels, extra=extra, notes=[],
+                       time_column=fmap.time_column)
     repair.repair_record(record, time_notes)
     return record
 
@@ -231,16 +232,17 @@ def time_window(record: FdrRecord, start_s: float, end_s: float) -> FdrRecord:
     it (their file lines kept for messages), the base clock and the unknown columns cut alike.
 
     For an event in a long record: a model fitted to the whole of it holds the average of derivatives that move
-    with the c.g. over hours (README, "What session 11 changed"). InputError, naming the file and ``time_s``, when
+    with the c.g. over hours (README, "What session 11 changed"). InputError, naming the file and its time column, when
     the window is empty or outside the record, and as :func:`read_fdr` when it leaves a required channel fewer than
     two samples.
     """
     t = record.time_s
     if not (np.isfinite(start_s) and np.isfinite(end_s) and end_s > start_s):
-        raise InputError(f"the time window {start_s:g} to {end_s:g} s is empty", record.path, column="time_s")
+        raise InputError(f"the time window {start_s:g} to {end_s:g} s is empty", record.path,
+                         column=record.time_column)
     if start_s > t[-1] or end_s < t[0]:
         raise InputError(f"the time window {start_s:g} to {end_s:g} s lies outside the record "
-                         f"({t[0]:g} to {t[-1]:g} s)", record.path, column="time_s")
+                         f"({t[0]:g} to {t[-1]:g} s)", record.path, column=record.time_column)
     channels = {}
     for name, ch in record.channels.items():
         inside = (ch.time_s >= start_s) & (ch.time_s <= end_s)
@@ -248,5 +250,5 @@ def time_window(record: FdrRecord, start_s: float, end_s: float) -> FdrRecord:
     _check_sample_counts(channels, record.path)
     keep = (t >= start_s) & (t <= end_s)
     note = f"time window {start_s:g} to {end_s:g} s of the file: {int(keep.sum())} of its {t.size} rows used"
-    return FdrRecord(record.path, t[keep], channels, {k: v[keep] for k, v in record.extra.items()},
-                     [*record.notes, note])
+    return replace(record, time_s=t[keep], channels=channels, extra={k: v[keep] for k, v in record.extra.items()},
+                   notes=[*record.notes, note])

@@ -93,6 +93,8 @@ class FdrRecord:
         Unknown columns, kept as read (raw floats on the base clock, NaN where empty).
     notes
         Repairs and remarks made while reading (also written into outputs' metadata).
+    time_column
+        The time column as named in the file (``time_s``, or a mapping's), for error messages.
     """
 
     path: Path
@@ -100,6 +102,7 @@ class FdrRecord:
     channels: dict[str, Channel]
     extra: dict[str, np.ndarray] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    time_column: str = "time_s"
 
     @property
     def base_rate_hz(self) -> float:
