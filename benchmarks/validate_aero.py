@@ -63,10 +63,10 @@ import pandas as pd
 
 from turbenv.aero.aerodynamics import drift_basis
 from turbenv.aircraft import load_aircraft
-from turbenv.estimate.identify import fit_aerodynamics, fit_two_pass, identification_frame, trim_inputs
+from turbenv.estimate.identify import fit_aerodynamics, fit_two_pass, trim_inputs
 from turbenv.estimate.jackknife import derivative_jackknife
 from turbenv.estimate.reconstruct import reconstruct
-from turbenv.estimate.reliability import MIN_ELEVATOR_MOTION_RAD, elevator_motion
+from turbenv.estimate.reliability import MIN_ELEVATOR_MOTION_RAD
 from turbenv.estimate.validation import VALIDATION_FLIGHTS, markdown_table, read_truth, truth_coefficients
 from turbenv.fdr import read_fdr
 from turbenv.paths import DEFAULT_FLIGHT
@@ -100,7 +100,6 @@ def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
         row[f"{coef}_fdr"], row[f"{coef}_jsbsim"] = s["r2_test"], s["r2_test_reference"]
     row["Cm_fdr_vs_jsbsim"] = aero.scores["Cm"]["r2_test_target_reference"]
     row["q_reliability"] = aero.metadata["q_reliability"]
-    train, _ = identification_frame(rec)
     spread = None if single_pass else derivative_jackknife(rec)  # its whole-record fit is the estimator's own
     if spread is None:
         qs = fit(rec, quasi_steady=True, holdout=False)
@@ -109,7 +108,7 @@ def flight_row(folder: Path, single_pass: bool = False) -> dict[str, object]:
         mine = {k: d.value for k, d in spread.items()}
     theirs = json.loads((folder / "meta.json").read_text())["derivatives_per_rad"]
     ols = jsbsim_least_squares(truth, rec.aircraft.chord_m)
-    moving = elevator_motion(train) >= MIN_ELEVATOR_MOTION_RAD
+    moving = aero.metadata["elevator_motion_rad"] >= MIN_ELEVATOR_MOTION_RAD
     for ours, jsb in DERIVATIVES:
         compared = moving or ours != "Cm_elev"
         row[f"{ours}_err_pct"] = 100.0 * (mine[ours] / theirs[jsb] - 1.0) if compared else float("nan")

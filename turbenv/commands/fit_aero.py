@@ -47,10 +47,9 @@ def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[fl
     fit = fit_aerodynamics if single_pass else fit_two_pass
     aero = fit(rec, n_alpha_mf, quasi_steady=quasi_steady, reference=reference)
     aero.save(output)
-    from turbenv.estimate.identify import identification_frame
-    from turbenv.estimate.reliability import MIN_ELEVATOR_MOTION_RAD, elevator_motion
+    from turbenv.estimate.reliability import MIN_ELEVATOR_MOTION_RAD
 
-    motion = elevator_motion(identification_frame(rec)[0])
+    motion = aero.metadata["elevator_motion_rad"]
     if motion < MIN_ELEVATOR_MOTION_RAD:
         click.echo(f"turbenv: warning: the elevator moves {np.degrees(motion):.3f}° RMS in the identification band "
                    f"(under {np.degrees(MIN_ELEVATOR_MOTION_RAD):g}°): C_mδe is the recorder's noise, not the "

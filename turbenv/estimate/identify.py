@@ -50,7 +50,7 @@ from turbenv.aero.aerodynamics import ALL_INPUTS, COEFFICIENTS, FuzzyAerodynamic
 from turbenv.estimate.alpha import FusedAlpha, best_fusion, linear_fusion
 from turbenv.estimate.kinematics import reduced_frequency
 from turbenv.estimate.reconstruct import Reconstruction
-from turbenv.estimate.reliability import excitation_weights, rate_noise_variance, rate_reliability
+from turbenv.estimate.reliability import elevator_motion, excitation_weights, rate_noise_variance, rate_reliability
 from turbenv.estimate.timebase import smooth_channel
 from turbenv.estimate.validation import low_pass
 
@@ -204,6 +204,7 @@ def fit_aerodynamics(
         "trim": {k: float(fr[k].iloc[: max(8, len(fr) // 20)].median())
                  for k in ("V_a", "alt", "mach", "alpha", "theta", "elev", "mass", "qbar")},
         "alpha_instrumented": alpha_instrument is not None,
+        "elevator_motion_rad": elevator_motion(train),  # whether the record can determine C_mδe at all
     }
     ref = {c: treat_alike(rec, reference, t) for c, (_, t) in frames.items()} if reference else None
     inst = None
