@@ -71,3 +71,14 @@ def test_rllib_trains_an_iteration_on_local_ray() -> None:
     found = re.search(r"iteration 1: mean episode return (-?\d+\.\d+) \((\d+) env steps\)", out)
     assert found is not None, out
     assert int(found[2]) >= 64
+
+
+@pytest.mark.rl
+def test_the_sweep_trains_its_trials_on_ray_tune(tmp_path: Path) -> None:
+    """A one-trial sweep on local Ray Tune: the trial runs agents.train and its best model is published."""
+    pytest.importorskip("ray.tune")
+    out = _run(["-m", "agents.sweep", "--stage", "train", "--algos", "sac", "--seeds", "0", "--steps", "sac=640",
+                "--runs", str(tmp_path / "runs"), "--models", str(tmp_path / "models"), "--concurrent", "1"])
+    assert "sac" in out
+    assert sorted(p.name for p in (tmp_path / "models" / "sac_s0").iterdir()) == sorted(
+        ["best.zip", "best_vecnormalize.pkl", "best.json", "run.json"])
