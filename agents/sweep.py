@@ -88,8 +88,8 @@ def train_trial(config: dict[str, Any]) -> dict[str, Any]:
             raise RuntimeError(f"{out.name}: agents.train failed: {done.stderr.strip()[-600:]}")
     run = json.loads((out / "run.json").read_text())
     best = json.loads((out / "best.json").read_text()) if (out / "best.json").exists() else {}
-    return {"wall_s": run.get("wall_s_total"), "steps": run.get("steps"), **{k: v for k, v in best.items()
-                                                                              if isinstance(v, (int, float))}}
+    return {"wall_s": run.get("wall_s_total"), "steps": run.get("steps"), "best_step": best.get("steps"),
+            "validation_return": best.get("validation_return")}
 
 
 def train_all(algos: Sequence[str], seeds: Sequence[int], runs: Path, models: Path, address: str | None,
@@ -115,7 +115,7 @@ def train_all(algos: Sequence[str], seeds: Sequence[int], runs: Path, models: Pa
     for algo in algos:
         for seed in seeds:
             publish(run_dir(runs, algo, seed), run_dir(models, algo, seed))
-    keep = ("steps", "wall_s", "validation_return")
+    keep = ("steps", "wall_s", "best_step", "validation_return")
     return pd.DataFrame([{"algo": r.config["algo"], "seed": r.config["seed"],
                           **{k: r.metrics.get(k) for k in keep}} for r in results])
 
