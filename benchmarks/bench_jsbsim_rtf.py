@@ -9,7 +9,7 @@ scale 1, no flip, no added turbulence), the episode track of the native env, for
   the default integration), the whole env step (observation, reward, info) timed;
 * native batched: N such aircraft in :class:`turbenv.envs.plunge_vector.TurbulencePlungeVectorEnv` (aggregate:
   N times the simulated time per wall second);
-* JSBSim: :class:`turbenv.synth.jsbsim_plant.JsbsimPlant` (the 737, 120 Hz frames), trimmed straight and level in still
+* JSBSim: :class:`turbenv.jsbsim.plant.JsbsimPlant` (the 737, 120 Hz frames), trimmed straight and level in still
   air and restarted in the start wind, the vertical wind set before every frame (``set_wind`` then ``step``;
   the wind values are sampled from the same track up front), controls untouched.
 
@@ -70,7 +70,7 @@ def batched(n: int, seconds: float | None, repeats: int) -> dict:
 
 
 def jsbsim(seconds: float | None, repeats: int) -> dict:
-    from turbenv.synth.jsbsim_plant import JsbsimPlant
+    from turbenv.jsbsim.plant import JsbsimPlant
 
     env = TurbulencePlungeEnv(randomize=False)
     env.reset(seed=0, options=AS_RECORDED)

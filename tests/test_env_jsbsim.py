@@ -23,9 +23,9 @@ import turbenv  # noqa: E402, F401  (registers the envs)
 from turbenv.envs import JSBSIM_PLUNGE_ID as JSBSIM_ID  # noqa: E402
 from turbenv.envs import MAX_EPISODE_STEPS, PLUNGE_ID  # noqa: E402
 from turbenv.envs import kernel as K  # noqa: E402
-from turbenv.envs.jsbsim_plunge import TurbulencePlungeJSBSimEnv  # noqa: E402
 from turbenv.envs.plunge import TurbulencePlungeEnv  # noqa: E402
-from turbenv.synth.state import FT  # noqa: E402
+from turbenv.jsbsim.env import TurbulencePlungeJSBSimEnv  # noqa: E402
+from turbenv.jsbsim.state import FT  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
 import sim_to_sim  # noqa: E402
@@ -42,7 +42,7 @@ def default_envs() -> tuple[TurbulencePlungeEnv, TurbulencePlungeJSBSimEnv]:
 # ---------------------------------------------------------------------------------------------- API
 def test_registered_with_an_entry_point_and_made_through_gymnasium() -> None:
     spec = gymnasium.registry[JSBSIM_ID]
-    assert spec.entry_point == "turbenv.envs.jsbsim_plunge:TurbulencePlungeJSBSimEnv"
+    assert spec.entry_point == "turbenv.jsbsim.env:TurbulencePlungeJSBSimEnv"
     env = gymnasium.make(JSBSIM_ID)
     assert env.spec.max_episode_steps == MAX_EPISODE_STEPS
     obs, _ = env.reset(seed=1)
@@ -51,7 +51,7 @@ def test_registered_with_an_entry_point_and_made_through_gymnasium() -> None:
 
 
 def test_importing_turbenv_and_the_env_module_does_not_import_jsbsim() -> None:
-    code = ("import sys, turbenv, gymnasium, turbenv.envs.jsbsim_plunge; "
+    code = ("import sys, turbenv, gymnasium, turbenv.jsbsim.env; "
             f"assert {JSBSIM_ID!r} in gymnasium.registry; assert 'jsbsim' not in sys.modules, 'imported'")
     subprocess.run([sys.executable, "-c", code], check=True)
     without = ("import sys; sys.modules['jsbsim'] = None; import turbenv, gymnasium; "
@@ -65,10 +65,11 @@ def test_missing_jsbsim_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> Non
         TurbulencePlungeJSBSimEnv()
 
 
-def test_constructor_takes_the_native_arguments_with_the_same_defaults() -> None:
+def test_constructor_takes_the_native_config_and_keywords() -> None:
     native = dict(inspect.signature(TurbulencePlungeEnv.__init__).parameters)
     mine = dict(inspect.signature(TurbulencePlungeJSBSimEnv.__init__).parameters)
-    assert mine.pop("heading_deg").default == 90.0
+    assert mine.pop("heading_deg").default == 90.0  # in place of the native env's plant factory
+    assert native.pop("plant_factory").default is None
     assert {k: (p.default, p.annotation, p.kind) for k, p in mine.items()} == {
         k: (p.default, p.annotation, p.kind) for k, p in native.items()}
 

@@ -94,7 +94,7 @@ def test_reconstruction_against_truth(shipped) -> None:
 def test_quasi_steady_derivatives_match_jsbsim(shipped) -> None:
     """As the estimator identifies them (two passes, α from the normal force as the vane's instrument): measured
     C_Lα +0.6 %, C_mα +3.0 %, C_mδe +12.2 % of JSBSim's as flown (C_mα -2.3 % of the static one, without the
-    C_mα̇ term's share: turbenv.synth.jsbsim_derivatives); least squares on the vane alone: -8.9 %, -6.2 %,
+    C_mα̇ term's share: turbenv.jsbsim.jsbsim_derivatives); least squares on the vane alone: -8.9 %, -6.2 %,
     +1.2 % (the vane's noise attenuates the α derivatives: C_Lα is -7 to -18 % on the validation flights, +-5 %
     with the instrument; validation/validate_aero.py)."""
     record, aircraft, _, _ = shipped

@@ -16,9 +16,10 @@ pytest.importorskip("jsbsim")
 from turbenv.aircraft.loader import load_aircraft
 from turbenv.cli import main
 from turbenv.fdr import read_fdr
+from turbenv.jsbsim import JsbsimPlant, aircraft_from_jsbsim, jsbsim_derivatives
+from turbenv.jsbsim.state import FT
 from turbenv.paths import DATA_DIR
-from turbenv.synth import SCENARIOS, JsbsimPlant, aircraft_from_jsbsim, fly, jsbsim_derivatives, write_flight
-from turbenv.synth.state import FT
+from turbenv.synth import SCENARIOS, fly, write_flight
 
 pytestmark = pytest.mark.jsbsim
 

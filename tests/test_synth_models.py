@@ -1,4 +1,4 @@
-"""The synthetic-FDR generator on JSBSim jet transports other than the 737 (``turbenv.synth.models``)."""
+"""The synthetic-FDR generator on JSBSim jet transports other than the 737 (``turbenv.jsbsim.models``)."""
 
 from __future__ import annotations
 
@@ -15,9 +15,10 @@ pytest.importorskip("jsbsim")
 from turbenv.aircraft.loader import load_aircraft
 from turbenv.cli import main
 from turbenv.fdr import read_fdr
-from turbenv.synth import MODELS, JsbsimPlant, fly, write_flight
+from turbenv.jsbsim import MODELS, JsbsimPlant
+from turbenv.jsbsim.models import Surface, aircraft_model
+from turbenv.synth import fly, write_flight
 from turbenv.synth.fly import TRUTH_DECIMALS
-from turbenv.synth.models import Surface, aircraft_model
 
 pytestmark = pytest.mark.jsbsim
 

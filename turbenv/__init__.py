@@ -25,6 +25,7 @@ Sub-packages (the architecture, one concern each):
 - :mod:`turbenv.aero` -- fuzzy-logic aerodynamic models and the thrust model.
 - :mod:`turbenv.estimate` -- the wind estimator (bias analysis, reconstruction, damped integration).
 - :mod:`turbenv.synth` -- synthetic FDRs from JSBSim (the independent truth).
+- :mod:`turbenv.jsbsim` -- JSBSim's aircraft (the jsbsim extra): the truth flights' plant, and the JSBSim env's.
 - :mod:`turbenv.envs` -- Gymnasium environments.
 """
 
@@ -39,13 +40,13 @@ __version__ = "0.1.0"
 if TYPE_CHECKING:  # pragma: no cover
     from turbenv.aero.aerodynamics import FuzzyAerodynamics
     from turbenv.aircraft import Aircraft, load_aircraft
-    from turbenv.envs.jsbsim_plunge import TurbulencePlungeJSBSimEnv
     from turbenv.envs.plunge import TurbulencePlungeEnv
     from turbenv.envs.plunge_vector import TurbulencePlungeVectorEnv
     from turbenv.estimate import fit_aero
     from turbenv.estimate.reconstruct import Reconstruction, reconstruct
     from turbenv.estimate.wind import EstimateConfig, WindEstimate, estimate_wind
     from turbenv.fdr import FdrRecord, read_fdr
+    from turbenv.jsbsim.env import TurbulencePlungeJSBSimEnv
 
 #: public name -> the module that defines it (imported on first access)
 _LAZY: dict[str, str] = {
@@ -62,7 +63,7 @@ _LAZY: dict[str, str] = {
     "FuzzyAerodynamics": "turbenv.aero.aerodynamics",
     "TurbulencePlungeEnv": "turbenv.envs.plunge",
     "TurbulencePlungeVectorEnv": "turbenv.envs.plunge_vector",
-    "TurbulencePlungeJSBSimEnv": "turbenv.envs.jsbsim_plunge",
+    "TurbulencePlungeJSBSimEnv": "turbenv.jsbsim.env",
 }
 
 

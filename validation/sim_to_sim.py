@@ -12,7 +12,7 @@ Run ``python validation/sim_to_sim.py [--plot out.png] [--steps N]``. Prints
    pitch rate and load factor, and the short period (natural frequency and damping of a damped sinusoid plus a
    drift fitted to q over 5 s), with the native plant's linearised short period;
 4. the derivatives at each trim (native: the quasi-steady fuzzy models by central differences; JSBSim:
-   :func:`turbenv.synth.jsbsim_derivatives`, and the pitch-damping constants of its XML file);
+   :func:`turbenv.jsbsim.jsbsim_derivatives`, and the pitch-damping constants of its XML file);
 5. steps/s of both envs through ``gymnasium.make`` (default arguments, constant action, best of repeats).
 
 The test ``tests/test_env_jsbsim.py`` asserts the measured levels of 2 and 3 with these functions.
@@ -33,9 +33,9 @@ from scipy.optimize import curve_fit
 
 import turbenv  # noqa: F401  (registers the envs)
 from turbenv.envs import kernel as K
-from turbenv.envs.jsbsim_plunge import TurbulencePlungeJSBSimEnv
 from turbenv.envs.linearize import linearize, short_period
 from turbenv.envs.plunge import TurbulencePlungeEnv
+from turbenv.jsbsim.env import TurbulencePlungeJSBSimEnv
 from turbenv.paths import DEFAULT_WIND
 
 FT = 0.3048
@@ -153,11 +153,11 @@ def derivatives(native: TurbulencePlungeEnv, jsbsim: TurbulencePlungeJSBSimEnv) 
     """(native, JSBSim) derivatives at each plant's trim: static ones per rad, pitch damping per (rad/s · c̄/2V).
 
     Native: the quasi-steady fuzzy models by central differences (its α̇ input is frozen: Cm_α̇ = 0). JSBSim:
-    :func:`turbenv.synth.jsbsim_derivatives` on a plant trimmed at the env's condition (C_mα static and as flown,
+    :func:`turbenv.jsbsim.jsbsim_derivatives` on a plant trimmed at the env's condition (C_mα static and as flown,
     with the kinematic α̇ that a quasi-steady model of flight data folds into it), and the XML constants.
     """
     from turbenv.aero.aerodynamics import ALL_INPUTS
-    from turbenv.synth import JsbsimPlant, jsbsim_derivatives
+    from turbenv.jsbsim import JsbsimPlant, jsbsim_derivatives
 
     tr, aero = native.trim, native.plant.aero
     point = {name: np.zeros(1) for name in ALL_INPUTS}

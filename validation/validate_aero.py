@@ -9,7 +9,7 @@ For the shipped flight and every flight of ``turbenv validate`` (:data:`VALIDATI
   (``*_jsbsim``; :func:`turbenv.validation.truth_coefficients`). The first is bounded by the noise
   of the FDR-derived target; ``Cm_fdr_vs_jsbsim`` is that target's own R² against JSBSim on the same
   held-out rows -- what the FDR carries;
-* the quasi-steady C_Lα, C_mα, C_mδe at the opening trim against :func:`turbenv.synth.jsbsim_derivatives`
+* the quasi-steady C_Lα, C_mα, C_mδe at the opening trim against :func:`turbenv.jsbsim.jsbsim_derivatives`
   (JSBSim's model perturbed in α through the wind and in elevator at that trim), in %: C_mα and C_mδe *as
   flown* (``Cm_alpha_motion``, ``Cm_de_motion``: with the α̇ that the perturbation's own accelerations give,
   which is what a quasi-steady model of flight data can hold, JSBSim's α̇ being the kinematic one), and
@@ -139,7 +139,7 @@ def run(only: int | None = None, single_pass: bool = False, models: list[str] | 
     if models:
         from validate_models import FLIGHTS, SEED_BASE  # the sibling script's flights
 
-        from turbenv.synth.models import aircraft_model
+        from turbenv.jsbsim.models import aircraft_model
 
         cases = []
         for model in models:

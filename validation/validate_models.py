@@ -3,7 +3,7 @@
 Each flight is flown by :func:`turbenv.synth.fly` with ``model`` set and estimated by
 :func:`turbenv.validation.validate_flight` (method 3 and classic; RMS of the vertical wind against
 truth, both low-passed at 0.3 Hz; band coverage of the +-2 sigma band). Each aircraft flies at a cruise
-condition of its own (:data:`turbenv.synth.models.MODELS`).
+condition of its own (:data:`turbenv.jsbsim.models.MODELS`).
 
 The 787-8's and MD11's JSBSim inertias violate the rigid-body triangle inequality: the aircraft loader warns
 about their ``aircraft.json`` and uses it as given.
@@ -20,7 +20,7 @@ import warnings
 
 import pandas as pd
 
-from turbenv.synth.models import aircraft_model
+from turbenv.jsbsim.models import aircraft_model
 from turbenv.validation import print_table, validate_flight
 
 #: (name, scenario, seed offset, options): cat-severe and Dryden moderate, pitch hold and stick fixed, 4 and 1 Hz vane

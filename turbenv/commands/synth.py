@@ -52,8 +52,8 @@ def synth(
     """Simulate a synthetic FDR flight (the independent truth) and write it to OUT."""
     from tqdm import tqdm  # deferred: CLI start-up
 
+    from turbenv.jsbsim.models import MODELS  # deferred: CLI start-up
     from turbenv.synth import SCENARIOS, fly, write_flight  # deferred: CLI start-up
-    from turbenv.synth.models import MODELS  # deferred: CLI start-up
 
     if scenario not in SCENARIOS:
         raise click.BadParameter(f"choose from {', '.join(SCENARIOS)}", param_hint="--scenario")

@@ -26,7 +26,7 @@ def register_envs() -> None:
     if JSBSIM_PLUNGE_ID not in gymnasium.registry and importlib.util.find_spec("jsbsim") is not None:
         gymnasium.register(
             id=JSBSIM_PLUNGE_ID,
-            entry_point="turbenv.envs.jsbsim_plunge:TurbulencePlungeJSBSimEnv",
+            entry_point="turbenv.jsbsim.env:TurbulencePlungeJSBSimEnv",
             max_episode_steps=MAX_EPISODE_STEPS,
         )
     if PLUNGE_ID in gymnasium.registry:

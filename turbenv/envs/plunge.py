@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable
 from dataclasses import replace
-from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import gymnasium as gym
@@ -17,11 +16,11 @@ from turbenv.dynamics import state as s6
 from turbenv.envs import kernel as K
 from turbenv.envs.buffers import EnvBuffers
 from turbenv.envs.channels import make_channels
+from turbenv.envs.config import EnvConfig
 from turbenv.envs.flight import Flight
 from turbenv.envs.plant import AircraftPlant, PlantConfig
-from turbenv.envs.reward import FT, Limits, RewardWeights, reason_message, with_overrides
+from turbenv.envs.reward import FT, reason_message
 from turbenv.envs.scenario import (
-    Randomisation,
     ScenarioSpec,
     WindTrack,
     compose_wind,
@@ -46,7 +45,7 @@ from turbenv.envs.stepper import (
     S_THROTTLE,
     S_X,
 )
-from turbenv.envs.trim import elevator_power, in_steady_wind, trim_level
+from turbenv.envs.trim import TrimPoint, elevator_power, in_steady_wind, trim_level
 from turbenv.paths import DEFAULT_MODEL, DEFAULT_WIND
 from turbenv.units import RAD_PER_DEG
 
@@ -59,8 +58,9 @@ BASE_OBSERVATION: tuple[tuple[str, float], ...] = (
     ("theta_dev", 5 * RAD_PER_DEG), ("altitude_dev", 100 * FT), ("airspeed_dev", 10.0), ("phi", 30 * RAD_PER_DEG),
     ("p", 10 * RAD_PER_DEG), ("r", 5 * RAD_PER_DEG),
 )
-INTEGRATORS: dict[str, int] = {"exact": 2, "reference": 5}
-"""The integration schemes and their default steps per decision step (:mod:`turbenv.envs.stepper`)."""
+PlantFactory = Callable[[AircraftPlant, TrimPoint, EnvConfig], tuple[Any, TrimPoint]]
+"""(the fuzzy model's plant, its trim, the config) -> (the plant flown, its trim): a plant stepped outside the
+compiled step, with ``evaluate``, ``thrust``, ``advance`` and ``close`` (:mod:`turbenv.jsbsim.env_plant`)."""
 
 
 class TurbulencePlungeEnv(gym.Env):
@@ -126,17 +126,19 @@ class TurbulencePlungeEnv(gym.Env):
     the wind record; ``gymnasium.make`` adds ``max_episode_steps`` = 960 (120 s at 8 Hz).
 
     ## Arguments
-    ``model`` (fuzzy-model file or FuzzyAerodynamics; default the shipped flight's), ``wind_files`` (a
-    wind-estimate CSV, a list of them, or a folder), ``controls``, ``decision_hz`` (8), ``integrator``
-    ("exact": actuators in closed form, the airframe by ``substeps`` Lawson-RK4 steps per decision step, default
-    2; "reference": actuators integrated with the airframe, default 5 steps, the scheme of earlier versions;
-    ``docs/performance.md`` has the accuracy of both), ``substeps``, ``elevator_range_deg``,
+    ``config`` (:class:`turbenv.envs.config.EnvConfig`: plant, wind scenario, randomisation, controls, preview,
+    reward weights, limits) and ``render_mode``; any ``gymnasium.make`` keyword overrides a field of the config
+    (:data:`turbenv.envs.config.KEYWORDS`): ``model`` (fuzzy-model file or FuzzyAerodynamics; default the shipped
+    flight's), ``wind_files`` (a wind-estimate CSV, a list of them, or a folder), ``controls``, ``decision_hz``
+    (8), ``integrator`` ("exact": actuators in closed form, the airframe by ``substeps`` Lawson-RK4 steps per
+    decision step, default 2; "reference": actuators integrated with the airframe, default 5 steps, the scheme of
+    earlier versions; ``docs/performance.md`` has the accuracy of both), ``substeps``, ``elevator_range_deg``,
     ``aileron_range_deg``, ``throttle_range``, ``preview_s``, ``preview_points``, ``randomize``, ``scale_range``,
-    ``flip_probability``, ``min_episode_s``, ``add_turbulence``, ``turbulence_severity``, ``add_gusts``, ``wind_dt``
-    (0.0125 s: the spacing of the wind
-    samples the plant's cubic wind track passes through, independent of the integration step),
-    ``reward_weights``, ``limits`` (mappings of overrides), ``lateral`` (False: symmetric flight, the
-    lateral models unused), ``plant_config``, ``render_mode``.
+    ``flip_probability``, ``min_episode_s``, ``add_turbulence``, ``turbulence_severity``, ``add_gusts``,
+    ``wind_dt`` (0.0125 s: the spacing of the wind samples the plant's cubic wind track passes through,
+    independent of the integration step), ``reward_weights``, ``limits`` (mappings of overrides), ``lateral``
+    (False: symmetric flight, the lateral models unused), ``plant_config`` (actuators). ``plant_factory``
+    flies another plant at the fuzzy model's trim condition (:data:`PlantFactory`; the JSBSim env's).
 
     ``info`` holds ``time_s``, ``nz`` (g), ``altitude_m``, ``wind_up`` (m/s), ``alpha_total``, ``alpha_m``,
     ``theta`` (rad), ``airspeed`` (m/s), the five actuator positions ``elevator_rad``, ``aileron_rad``, ``dlc``,
@@ -149,72 +151,42 @@ class TurbulencePlungeEnv(gym.Env):
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 8}
 
-    def __init__(
-        self,
-        model: str | Path | FuzzyAerodynamics | None = None,
-        wind_files: str | Path | Sequence[str | Path] | None = None,
-        controls: Sequence[str] = ("elevator",),
-        decision_hz: float = 8.0,
-        substeps: int | None = None,
-        elevator_range_deg: float = 5.0,
-        aileron_range_deg: float = 10.0,
-        throttle_range: float = 0.3,
-        preview_s: float = 0.0,
-        preview_points: int = 0,
-        randomize: bool = True,
-        scale_range: tuple[float, float] = (0.75, 1.25),
-        flip_probability: float = 0.5,
-        min_episode_s: float = 30.0,
-        add_turbulence: str | None = None,
-        turbulence_severity: str | float = "moderate",
-        add_gusts: int = 0,
-        wind_dt: float = 0.0125,
-        reward_weights: Mapping[str, float] | None = None,
-        limits: Mapping[str, float] | None = None,
-        lateral: bool = False,
-        plant_config: PlantConfig | None = None,
-        render_mode: str | None = None,
-        integrator: str = "exact",
-    ) -> None:
-
+    def __init__(self, config: EnvConfig | None = None, render_mode: str | None = None, *,
+                 plant_factory: PlantFactory | None = None, **kwargs: Any) -> None:
+        config = EnvConfig.from_kwargs(config, **kwargs)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        if integrator not in INTEGRATORS:
-            raise ValueError(f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
-        substeps = INTEGRATORS[integrator] if substeps is None else substeps
-        if not (decision_hz > 0 and int(substeps) == substeps and substeps >= 1):
-            raise ValueError("decision_hz must be positive and substeps an integer >= 1")
-        if preview_points < 0 or (preview_points > 0 and not preview_s > 0):
-            raise ValueError("preview_points must be >= 0, and preview_s > 0 when there are preview points")
-        if "aileron" in controls and not lateral:
-            raise ValueError("the aileron channel needs lateral=True (the lateral-directional models)")
+        self.config = config
         self.render_mode = render_mode
-        self.metadata = {**self.metadata, "render_fps": float(decision_hz)}
-        aero = model if isinstance(model, FuzzyAerodynamics) else FuzzyAerodynamics.load(model or DEFAULT_MODEL)
-        self.plant = AircraftPlant(aero, replace(plant_config or PlantConfig(), lateral=bool(lateral)))
-        self.trim = trim_level(self.plant)
-        power = elevator_power(self.plant, self.trim.state, self.trim.command)
+        spec, controls = config.plant, config.controls
+        self.metadata = {**self.metadata, "render_fps": float(spec.decision_hz)}
+        aero = (spec.model if isinstance(spec.model, FuzzyAerodynamics)
+                else FuzzyAerodynamics.load(spec.model or DEFAULT_MODEL))
+        self.model_plant = AircraftPlant(aero, replace(spec.actuators or PlantConfig(), lateral=spec.lateral))
+        self.model_trim = trim_level(self.model_plant)
+        power = elevator_power(self.model_plant, self.model_trim.state, self.model_trim.command)
         if not power < 0.0:
             raise ValueError(f"the model's elevator pitches the wrong way or not at all (dq̇/dδe = {power:+.3g} 1/s² "
                              "at trim; trailing edge down must pitch the nose down): were its models fitted on a "
                              "record whose elevator hardly moved? (`turbenv fit-aero --jackknife` says whether the "
                              "record identifies C_mδe)")
-        self.channels = make_channels(controls, self.trim.elevator, self.trim.throttle, elevator_range_deg,
-                                      aileron_range_deg, throttle_range)
-        self.records = [read_wind_csv(p) for p in wind_file_list(wind_files or DEFAULT_WIND)]
-        if not wind_dt > 0:
-            raise ValueError(f"wind_dt must be positive, got {wind_dt}")
-        self.wind_dt = float(wind_dt)
+        # the plant flown: the fuzzy model's own, or another one at its trim condition (JSBSim's)
+        self.plant, self.trim = ((self.model_plant, self.model_trim) if plant_factory is None
+                                 else plant_factory(self.model_plant, self.model_trim, config))
+        self.channels = make_channels(controls.controls, self.trim.elevator, self.trim.throttle,
+                                      controls.elevator_range_deg, controls.aileron_range_deg, controls.throttle_range)
+        self.records = [read_wind_csv(p) for p in wind_file_list(config.wind.wind_files or DEFAULT_WIND)]
+        self.wind_dt = float(config.wind.wind_dt)
         self.tracks = [record_track(r, self.wind_dt) for r in self.records]  # once per file: resets reuse them
-        self.randomisation = Randomisation(bool(randomize), tuple(scale_range), float(flip_probability),
-                                           float(min_episode_s), add_turbulence, turbulence_severity, int(add_gusts))
-        self.weights = with_overrides(RewardWeights(), reward_weights, "reward weight(s)")
-        self.limits = with_overrides(Limits(), limits, "limit(s)")
-        self.dt = 1.0 / float(decision_hz)
-        self.substeps = int(substeps)
+        self.randomisation = config.randomisation
+        self.weights = config.reward
+        self.limits = config.limits
+        self.dt = 1.0 / float(spec.decision_hz)
+        self.substeps = spec.steps_per_decision
         self.h = self.dt / self.substeps
-        self.integrator = integrator
-        self._preview = np.arange(1, preview_points + 1) * (preview_s / max(preview_points, 1))
+        self.integrator = spec.integrator
+        preview = config.preview
+        self._preview = np.arange(1, preview.points + 1) * (preview.seconds / max(preview.points, 1))
         self._scales = np.array([s for _, s in BASE_OBSERVATION])
         self.observation_names = ([n for n, _ in BASE_OBSERVATION] + [f"{c.name}_position" for c in self.channels]
                                   + [f"wind_ahead_{tau:.3g}s" for tau in self._preview])
@@ -225,7 +197,7 @@ class TurbulencePlungeEnv(gym.Env):
         self._window = None
         self._chart: LiveChart | None = None
         self.history: dict[str, list[float]] = {}
-        self._buffers: EnvBuffers | None = None  # built at the first reset (a subclass may replace plant and trim)
+        self._buffers: EnvBuffers | None = None  # built at the first reset
 
     # ------------------------------------------------------------------ gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -368,6 +340,8 @@ class TurbulencePlungeEnv(gym.Env):
         if self._window is not None:
             self._window.close()
             self._window = None
+        if self.plant is not self.model_plant:  # a plant of its own (JSBSim's FDM)
+            self.plant.close()
 
     # ------------------------------------------------------------------ shared with the batched env
     def draw_wind(self, rng: np.random.Generator, options: dict[str, Any] | None

@@ -326,7 +326,7 @@ def instrument_frame(
 def trim_inputs(rec: Reconstruction, rows: int = 400) -> dict[str, np.ndarray]:
     """Model inputs at the record's opening trim: medians of its first ``rows`` base-clock rows (50 s at 8 Hz),
     rates, sideslip, bank, lateral controls and the unsteady inputs zero -- where a stability-derivative table
-    (or :func:`turbenv.synth.jsbsim_derivatives` at the synthetic flight's trim) gives its derivatives."""
+    (or :func:`turbenv.jsbsim.jsbsim_derivatives` at the synthetic flight's trim) gives its derivatives."""
     fr = rec.frame
     point = {c: np.array([float(np.median(fr[c].iloc[:rows]))]) for c in fr.columns}
     for k in ("alpha_dot", "q", "k1", "beta", "p", "r", "phi", "k2", "ail", "rud", "beta_dot"):

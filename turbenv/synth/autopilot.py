@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from turbenv.synth.state import JsbsimTrim, PlantState
+from turbenv.jsbsim.state import JsbsimTrim, PlantState
 
 _SURFACES = ("elevator", "aileron", "rudder")
 

@@ -2,7 +2,7 @@
 
 The simulation runs at 120 Hz; the state is kept at 40 Hz (every third frame). Order of a frame ``n``: the
 autopilot (plus doublets) computes the commands from the state of frame ``n - 1``, the wind at ``t_n`` and the
-commands are set, JSBSim advances to ``t_n`` (see :mod:`turbenv.synth.jsbsim_plant` for the timing). From the 40 Hz
+commands are set, JSBSim advances to ``t_n`` (see :mod:`turbenv.jsbsim.plant` for the timing). From the 40 Hz
 record come ``truth.csv`` (at 40 Hz, or 20 Hz by decimation) and, through :mod:`turbenv.synth.recorder`, the
 FDR at 8 Hz.
 
@@ -31,13 +31,13 @@ import pandas as pd
 from turbenv.aircraft.loader import save_aircraft
 from turbenv.aircraft.model import Aircraft
 from turbenv.atmosphere import mach_to_tas
+from turbenv.jsbsim.aircraft import AeroDerivatives, aircraft_from_jsbsim, jsbsim_derivatives
+from turbenv.jsbsim.plant import JsbsimPlant
+from turbenv.jsbsim.state import FT, KT, JsbsimTrim, PlantState
 from turbenv.outputs import write_json
 from turbenv.synth.autopilot import Autopilot, Doublets
-from turbenv.synth.jsbsim_model import AeroDerivatives, aircraft_from_jsbsim, jsbsim_derivatives
-from turbenv.synth.jsbsim_plant import JsbsimPlant
 from turbenv.synth.recorder import INTERNAL_RATE_HZ, channel_specs, channel_table, fdr_decimals, record_fdr, write_csv
 from turbenv.synth.scenarios import SCENARIOS, WindContext, build_wind
-from turbenv.synth.state import FT, KT, JsbsimTrim, PlantState
 from turbenv.wind.field import WindField
 
 SIM_RATE_HZ = 120.0
@@ -156,7 +156,7 @@ def fly(
     altitude_ft, mach, heading_deg
         Trim condition.
     model
-        The JSBSim aircraft, a key of :data:`~turbenv.synth.models.MODELS` (the autopilot's gains are the 737's).
+        The JSBSim aircraft, a key of :data:`~turbenv.jsbsim.models.MODELS` (the autopilot's gains are the 737's).
     anti_alias
         Low-pass every channel before it is sampled (an ideal, zero-phase anti-alias filter:
         :func:`~turbenv.synth.recorder.anti_aliased`); off by default, as in a recorder that samples exact values.

@@ -1,7 +1,7 @@
 """The JSBSim 737 behind the interface of the env's fuzzy-model plant, so that the native env's reset and step
 run unchanged on it.
 
-:class:`JsbsimEnvPlant` wraps :class:`turbenv.synth.jsbsim_plant.JsbsimPlant` (trim, wind, controls, state; its
+:class:`JsbsimEnvPlant` wraps :class:`turbenv.jsbsim.plant.JsbsimPlant` (trim, wind, controls, state; its
 conventions are verified in that module) and offers the three calls :class:`turbenv.envs.plunge.TurbulencePlungeEnv`
 makes of its plant, in the same units and state layout (:mod:`turbenv.envs.kernel`):
 
@@ -42,8 +42,8 @@ from turbenv.dynamics.frames import angles_from_velocity
 from turbenv.envs import kernel as K
 from turbenv.envs.scenario import WindTrack
 from turbenv.envs.trim import TrimPoint, in_steady_wind
-from turbenv.synth.jsbsim_plant import JsbsimPlant
-from turbenv.synth.state import FT, JsbsimTrim, PlantState
+from turbenv.jsbsim.plant import JsbsimPlant
+from turbenv.jsbsim.state import FT, JsbsimTrim, PlantState
 
 FRAME_HZ = 120.0
 """JSBSim's frame rate (the rate the shipped flight was simulated at)."""
@@ -77,7 +77,7 @@ class JsbsimEnvPlant:
         ``command`` with the throttle as its last entry; ``residual`` the largest of |V̇|/g, |α̇|, |q̇| JSBSim
         reports there).
     jsbsim_trim
-        JSBSim's own :class:`turbenv.synth.state.JsbsimTrim` (incl. rudder).
+        JSBSim's own :class:`turbenv.jsbsim.state.JsbsimTrim` (incl. rudder).
     """
 
     def __init__(self, altitude_m: float, mach: float, heading_deg: float = 90.0) -> None:

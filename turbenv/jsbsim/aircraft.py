@@ -1,7 +1,7 @@
 """What the JSBSim model itself says: its mass properties and geometry, and its stability derivatives at trim.
 
 :func:`aircraft_from_jsbsim` reads mass (``inertia/mass-slugs``), the inertia matrix the equations of motion use
-(``get_mass_balance().get_J()``, fuel tanks included; ``ixz = -J13``, see :mod:`turbenv.synth.jsbsim_plant`), ``S``,
+(``get_mass_balance().get_J()``, fuel tanks included; ``ixz = -J13``, see :mod:`turbenv.jsbsim.plant`), ``S``,
 ``b``, ``c`` (``metrics/Sw-sqft``, ``bw-ft``, ``cbarw-ft``) from the loaded FDM, the engine count from the
 propulsion model, and each engine's sea-level static thrust from its engine file (``<milthrust>`` times the
 ``MilThrust`` table at Mach 0 and density altitude 0, where the file has that table). It also records, as
@@ -45,8 +45,8 @@ from pathlib import Path
 import numpy as np
 
 from turbenv.aircraft.model import Aircraft
-from turbenv.synth.jsbsim_plant import JsbsimPlant
-from turbenv.synth.state import FT, LBF, PSF, SLUG, SLUG_FT2
+from turbenv.jsbsim.plant import JsbsimPlant
+from turbenv.jsbsim.state import FT, LBF, PSF, SLUG, SLUG_FT2
 
 INCH = 0.0254
 

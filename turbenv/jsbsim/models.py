@@ -3,7 +3,7 @@
 Every fact below was measured with jsbsim 1.3.3 on the trimmed aircraft (gear, flaps and spoilers retracted
 before the trim, socket inputs removed, heading 090): each command stepped by +-0.1 from trim and evaluated
 once with integration suspended, the surface positions and aerodynamic moments read back. The 737's own are
-in :mod:`turbenv.synth.jsbsim_plant`. ``tests/test_synth_models.py`` re-checks the signs on every model.
+in :mod:`turbenv.jsbsim.plant`. ``tests/test_synth_models.py`` re-checks the signs on every model.
 
 Common to the 737, A320, B747, 787-8 and MD11
     ``fcs/elevator-cmd-norm`` + ``fcs/pitch-trim-cmd-norm`` drive ``fcs/elevator-pos-rad``; a positive step
@@ -103,7 +103,7 @@ class AircraftModel:
     description: str
 
 
-#: the 737 FCS (aerosurface_scale ranges of 737.xml); contract signs per :mod:`turbenv.synth.jsbsim_plant`
+#: the 737 FCS (aerosurface_scale ranges of 737.xml); contract signs per :mod:`turbenv.jsbsim.plant`
 SURFACES_737: dict[str, Surface] = {
     "elevator": Surface("fcs/elevator-cmd-norm", "fcs/pitch-trim-cmd-norm", "fcs/elevator-pos-rad", 0.3, 1.0),
     "aileron": Surface("fcs/aileron-cmd-norm", "fcs/roll-trim-cmd-norm", "fcs/left-aileron-pos-rad", 0.35, -1.0),

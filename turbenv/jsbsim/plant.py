@@ -3,7 +3,7 @@
 The aircraft folder is copied to a temporary directory with the ``<input port=...>`` elements of the model
 file removed, so that loading it binds no socket; nothing else in the model changes.
 
-The other models' surfaces and their measured conventions are in :mod:`turbenv.synth.models`; frame timing,
+The other models' surfaces and their measured conventions are in :mod:`turbenv.jsbsim.models`; frame timing,
 load factor, wind, inertia, configuration and initial-condition wind below hold for them as well.
 
 Conventions verified by experiment (jsbsim 1.3.3, 737 trimmed at 33,000 ft, Mach 0.78, heading 090)
@@ -70,8 +70,8 @@ from typing import Any
 
 import numpy as np
 
-from turbenv.synth.models import SURFACES_737, Surface, aircraft_model
-from turbenv.synth.state import FT, LB, LBF, LBF_FT, PSF, RANKINE, SLUG, JsbsimTrim, PlantState
+from turbenv.jsbsim.models import SURFACES_737, Surface, aircraft_model
+from turbenv.jsbsim.state import FT, LB, LBF, LBF_FT, PSF, RANKINE, SLUG, JsbsimTrim, PlantState
 
 __all__ = ["SURFACES_737", "JsbsimPlant", "Surface"]  # the surface types are re-exported from models
 
@@ -134,7 +134,7 @@ class JsbsimPlant:
         Integration step, s (default 1/120).
     model
         Aircraft folder name under JSBSim's ``aircraft`` directory, a key of
-        :data:`~turbenv.synth.models.MODELS` (whose entry describes its FCS).
+        :data:`~turbenv.jsbsim.models.MODELS` (whose entry describes its FCS).
 
     Use as a context manager or call :meth:`close` to delete the temporary aircraft copy.
     """
