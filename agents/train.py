@@ -260,6 +260,7 @@ def train(algo: str, steps: int, seed: int, out: Path, n_envs: int = 2, resume: 
                                                "agent": agent.as_dict()}))
     run_file.write_text(json_text(run))
     model.get_env().close()
+    model.logger.close()  # its CSV (and TensorBoard) files
     return model
 
 
