@@ -60,3 +60,28 @@ def test_keywords_override_a_given_config() -> None:
 def test_a_wrong_setting_is_refused_by_name(kwargs: dict, error: type[Exception], match: str) -> None:
     with pytest.raises(error, match=match):
         EnvConfig.from_kwargs(**kwargs)
+
+
+def test_a_factory_s_fuzzy_plant_is_the_one_the_compiled_step_flies() -> None:
+    """A plant factory may hand back another fuzzy plant (here: slower elevator actuators); the env flies that
+    plant in its compiled step, as an env built with those plant options does."""
+    from dataclasses import replace
+
+    from turbenv.envs.plant import AircraftPlant, PlantConfig
+    from turbenv.envs.trim import trim_level
+
+    slow = replace(PlantConfig(), tau_s=(0.4, 0.05, 0.05, 0.1, 1.5))
+
+    def factory(model_plant: AircraftPlant, model_trim: object, config: EnvConfig) -> tuple:
+        plant = AircraftPlant(model_plant.aero, slow)
+        return plant, trim_level(plant)
+
+    built = [TurbulencePlungeEnv(randomize=False, plant_factory=factory),
+             TurbulencePlungeEnv(randomize=False, plant_config=slow), TurbulencePlungeEnv(randomize=False)]
+    assert built[0].compiled
+    obs = [env.reset(seed=0)[0] for env in built]
+    for _ in range(16):
+        obs = [env.step(np.array([0.5], dtype=np.float32))[0] for env in built]
+    assert np.array_equal(obs[0], obs[1]) and not np.array_equal(obs[0], obs[2])
+    for env in built:
+        env.close()

@@ -16,7 +16,7 @@ if TYPE_CHECKING:
 
 def env_config(env: TurbulencePlungeEnv, max_steps: int | None) -> np.ndarray:
     """The ``ecfg`` vector of :mod:`turbenv.envs.stepper` for ``env`` (its trim, channels, reward and limits)."""
-    plant = env.model_plant
+    plant = env.plant if env.compiled else env.model_plant  # an outside plant: the fuzzy model's tables
     n_ch, preview = len(env.channels), env._preview
     if n_ch > S.MAX_CHANNELS:
         raise ValueError(f"at most {S.MAX_CHANNELS} channels")
@@ -59,7 +59,7 @@ class EnvBuffers:
     """
 
     def __init__(self, env: TurbulencePlungeEnv, n: int, max_steps: int | None = None) -> None:
-        plant = env.model_plant
+        plant = env.plant if env.compiled else env.model_plant  # an outside plant: the fuzzy model's tables
         self.prm, self.atm, self.floats, self.ints = plant.prm, plant.atm, plant.floats, plant.ints
         self.ecfg = env_config(env, max_steps)
         n_ch, n_obs = len(env.channels), env.observation_space.shape[0]

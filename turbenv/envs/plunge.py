@@ -173,6 +173,7 @@ class TurbulencePlungeEnv(gym.Env):
         # the plant flown: the fuzzy model's own, or another one at its trim condition (JSBSim's)
         self.plant, self.trim = ((self.model_plant, self.model_trim) if plant_factory is None
                                  else plant_factory(self.model_plant, self.model_trim, config))
+        self.compiled = isinstance(self.plant, AircraftPlant)  # stepped in the compiled step, else by its advance
         self.channels = make_channels(controls.controls, self.trim.elevator, self.trim.throttle,
                                       controls.elevator_range_deg, controls.aileron_range_deg, controls.throttle_range)
         self.records = [read_wind_csv(p) for p in wind_file_list(config.wind.wind_files or DEFAULT_WIND)]
@@ -204,14 +205,13 @@ class TurbulencePlungeEnv(gym.Env):
         super().reset(seed=seed)
         buf = self._buffers = self._buffers or EnvBuffers(self, 1)
         self.scenario, self.wind, self._n_steps = self.draw_wind(self.np_random, options)
-        native = isinstance(self.plant, AircraftPlant)
         buf.set_wind(0, self.wind, self._n_steps)
-        if not native:  # a plant stepped outside the compiled step (JSBSim): it gives the start state and aux
+        if not self.compiled:  # a plant stepped outside the compiled step (JSBSim): it gives the start state and aux
             x = in_steady_wind(self.trim.state, float(self.wind.at(0.0)))
             buf.st[0, S_X:S_X + K.N_AUG] = x
             buf.st[0, S_AUX:S_AUX + K.N_AUX] = self.plant.evaluate(0.0, x, self.trim.command, self.wind,
                                                                    damping=True)[1]
-        buf.start(np.ones(1, dtype=bool), native)
+        buf.start(np.ones(1, dtype=bool), self.compiled)
         self.history = {k: [] for k in ("time_s", "wind_up_mps", "nz_g", "altitude_ft", "elevator_deg")}
         self._chart = None
         self._record()
@@ -224,7 +224,7 @@ class TurbulencePlungeEnv(gym.Env):
         if np.shape(action) != self.action_space.shape:
             raise ValueError(f"action must have shape {self.action_space.shape}, got {np.shape(action)}")
         buf.actions[0] = action
-        if isinstance(self.plant, AircraftPlant):
+        if self.compiled:
             buf.rows(0, 1, 0)
         else:
             self._step_outside(buf)
@@ -340,7 +340,7 @@ class TurbulencePlungeEnv(gym.Env):
         if self._window is not None:
             self._window.close()
             self._window = None
-        if self.plant is not self.model_plant:  # a plant of its own (JSBSim's FDM)
+        if not self.compiled:  # a plant of its own (JSBSim's FDM)
             self.plant.close()
 
     # ------------------------------------------------------------------ shared with the batched env
