@@ -30,11 +30,12 @@ def bootstrap_means(values: Mapping[str, np.ndarray], n_boot: int = 10_000, seed
         replacement: the interval covers both the spread over winds and the spread over seeds.
     """
     arrays = {k: np.atleast_2d(np.asarray(v, dtype=float)) for k, v in values.items()}
-    n_winds = {a.shape[1] for a in arrays.values()}
-    if len(n_winds) != 1:
-        raise ValueError(f"every policy needs the same winds, got counts {sorted(n_winds)}")
+    counts = {a.shape[1] for a in arrays.values()}
+    if len(counts) != 1:
+        raise ValueError(f"every policy needs the same winds, got counts {sorted(counts)}")
+    (n_winds,) = counts
     rng = np.random.default_rng(seed)
-    winds = rng.integers(n_winds.pop(), size=(n_boot, next(iter(arrays.values())).shape[1]))
+    winds = rng.integers(n_winds, size=(n_boot, n_winds))
     out = {}
     for name, a in arrays.items():
         seeds = rng.integers(a.shape[0], size=(n_boot, a.shape[0]))

@@ -78,11 +78,13 @@ def train_command(algo: str, seed: int, out: Path, steps: int | None = None) -> 
 
 
 def train_trial(config: dict[str, Any]) -> dict[str, Any]:
-    """A Ray Tune trial: train ``config["algo"]`` with ``config["seed"]`` unless its final model exists."""
-    out = Path(config["runs"]) / f"{config['algo']}_s{config['seed']}"
+    """A Ray Tune trial: train ``config["algo"]`` with ``config["seed"]`` into ``config["runs"]`` unless its final
+    model exists (``config["steps"]``: training steps by algorithm, where not the recipe's)."""
+    algo, seed = config["algo"], int(config["seed"])
+    out = run_dir(Path(config["runs"]), algo, seed)
     if not (out / "final.zip").exists():
         env = {**os.environ, "NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)}
-        command = train_command(config["algo"], int(config["seed"]), out, config.get("steps"))
+        command = train_command(algo, seed, out, config.get("steps", {}).get(algo))
         done = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True)
         if done.returncode != 0:
             raise RuntimeError(f"{out.name}: agents.train failed: {done.stderr.strip()[-600:]}")
@@ -101,10 +103,8 @@ def train_all(algos: Sequence[str], seeds: Sequence[int], runs: Path, models: Pa
     ray.init(address=address, include_dashboard=False, ignore_reinit_error=True,
              runtime_env={"env_vars": {"PYTHONPATH": str(ROOT), "RAY_CHDIR_TO_TRIAL_DIR": "0"}})
     space = {"algo": tune.grid_search(list(algos)), "seed": tune.grid_search(list(seeds)),
-             "runs": str(runs.resolve()), "steps": None}
-    trainable = tune.with_resources(lambda config: train_trial({**config, "steps": steps.get(config["algo"])}),
-                                    {"cpu": 1})
-    tuner = tune.Tuner(trainable, param_space=space,
+             "runs": str(runs.resolve()), "steps": dict(steps)}
+    tuner = tune.Tuner(tune.with_resources(train_trial, {"cpu": 1}), param_space=space,
                        tune_config=tune.TuneConfig(max_concurrent_trials=concurrent),
                        run_config=tune.RunConfig(name="sweep", storage_path=str((runs / "tune").resolve()),
                                                  verbose=1))
