@@ -15,6 +15,7 @@ import turbenv  # noqa: F401  (registers the env)
 from turbenv.aero.aerodynamics import FuzzyAerodynamics
 from turbenv.envs import PLUNGE_ID
 from turbenv.envs import kernel as K
+from turbenv.envs.aeropack import packed_groups
 from turbenv.envs.flight import Flight
 from turbenv.envs.plant import AircraftPlant, PlantConfig
 from turbenv.envs.plunge import TurbulencePlungeEnv
@@ -34,6 +35,7 @@ def test_fused_model_rows_agree_with_the_generic_ones_on_random_states(aero: Fuz
     fused = AircraftPlant(aero, PlantConfig(lateral=lateral))
     generic = AircraftPlant(aero, PlantConfig(lateral=lateral, fused=False))
     assert fused.prm[K.P_FUSED] == 1.0 and generic.prm[K.P_FUSED] == 0.0
+    assert packed_groups(fused.ints) == (True, True)  # both groups of the shipped model are of the fused class
     env = TurbulencePlungeEnv(model=aero, wind_files=DEFAULT_WIND, lateral=lateral)
     trim = env.trim
     rng = np.random.default_rng(7)
@@ -49,7 +51,7 @@ def test_fused_model_rows_agree_with_the_generic_ones_on_random_states(aero: Fuz
         dx_g, aux_g = generic.evaluate(t, x, cmd, wind, damping=True)
         scale = np.maximum(np.abs(np.concatenate([dx_g, aux_g])), 1.0)
         worst = max(worst, float(np.max(np.abs(np.concatenate([dx_f - dx_g, aux_f - aux_g])) / scale)))
-    assert worst <= 1e-12
+    assert worst == 0.0  # the same arithmetic, operation for operation
 
 
 @pytest.mark.parametrize(("d0", "cmd", "tau", "rate"), [(0.0, 0.3, 0.05, 0.7), (0.2, -0.3, 0.05, 0.7),
@@ -124,3 +126,25 @@ def test_gymnasium_records_an_episode_as_video(tmp_path: Path, aero: FuzzyAerody
 def test_plant_config_fused_is_a_plant_option(aero: FuzzyAerodynamics) -> None:
     plant = AircraftPlant(aero, replace(PlantConfig(), fused=False))
     assert plant.prm[K.P_FUSED] == 0.0
+
+
+def test_models_outside_the_fused_class_take_the_generic_rows(aero: FuzzyAerodynamics) -> None:
+    """A group whose models do not share one Gaussian premise on α_t has no flat buffer; its plant evaluates the
+    generic rows and gives what a plant built with ``fused=False`` gives."""
+    other = FuzzyAerodynamics.load(DEFAULT_MODEL)
+    cz = other.models["CZ"]
+    args = list(cz._args)
+    args[5] = 0  # the membership kind: triangular
+    cz._args = tuple(args)
+    plant = AircraftPlant(other, PlantConfig())
+    assert packed_groups(plant.ints) == (False, True)
+    generic = AircraftPlant(other, PlantConfig(fused=False))
+    env = TurbulencePlungeEnv(model=aero, wind_files=DEFAULT_WIND)
+    wind = WindTrack(0.5, np.linspace(-2.0, 2.0, 40))
+    x = env.trim.state.copy()
+    x[1] += 0.01
+    dx, aux = plant.evaluate(3.0, x, env.trim.command, wind, damping=True)
+    dx_g, aux_g = generic.evaluate(3.0, x, env.trim.command, wind, damping=True)
+    assert np.array_equal(dx, dx_g) and np.array_equal(aux, aux_g)
+    dx_0, _ = AircraftPlant(aero, PlantConfig()).evaluate(3.0, x, env.trim.command, wind, damping=True)
+    assert not np.array_equal(dx, dx_0)  # the triangular C_Z is a different model

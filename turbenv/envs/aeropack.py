@@ -13,7 +13,8 @@ share its rule strengths.
 Layout: ``ints[HEADER * m : HEADER * (m + 1)]`` is the header of model m (order :data:`PACK_ORDER`): d (inputs),
 P (premise inputs), C (max MFs per premise input), R (rules), the membership kind, and the offsets of mean,
 scale, centres (P, C), coefficients (R, d + 1) in ``floats`` and of premise, counts, rules (R, P) in ``ints``;
-``floats[m]`` is the Gaussian width of model m.
+``floats[m]`` is the Gaussian width of model m; ``ints[HEADER * 6 + g]`` is the offset in ``floats`` of group g's
+flat buffer (:mod:`turbenv.envs.alphapack`; 0 where its models are not of that class).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from turbenv.aero.aerodynamics import COEFFICIENTS, FuzzyAerodynamics
 from turbenv.aero.fuzzy import FuzzyModel
 from turbenv.aero.membership import evaluate, output_varied, row_features, row_output
 from turbenv.dynamics._jit import F, maybe_njit, njit_cached
+from turbenv.envs.alphapack import pack_group
 
 
 def inline_njit(func: F) -> F:
@@ -38,6 +40,9 @@ CX, CZ, CM, CY, CL, CN = range(6)
 N_MODELS = len(PACK_ORDER)
 HEADER = 13
 _D, _P, _C, _R, _KIND, _O_MEAN, _O_SCALE, _O_CENT, _O_COEF, _O_PREM, _O_COUNT, _O_RULES, _SHARED = range(HEADER)
+_GROUPS = HEADER * N_MODELS  # the offsets in floats of the two groups' flat buffers (0: none)
+LON, LAT = 0, 1
+"""The groups of :data:`PACK_ORDER`: models 0-2 and 3-5."""
 
 
 def _kernel_arguments(model: FuzzyModel) -> tuple:
@@ -61,8 +66,8 @@ def _same_features(a: FuzzyModel, b: FuzzyModel) -> bool:
 def pack_models(aero: FuzzyAerodynamics) -> tuple[np.ndarray, np.ndarray]:
     """Pack the six models of ``aero`` into ``(floats, ints)`` (see the module docstring)."""
     floats: list[np.ndarray] = [np.zeros(len(PACK_ORDER))]
-    ints: list[np.ndarray] = [np.zeros(HEADER * len(PACK_ORDER), dtype=np.int64)]
-    n_float, n_int = len(PACK_ORDER), HEADER * len(PACK_ORDER)
+    ints: list[np.ndarray] = [np.zeros(HEADER * len(PACK_ORDER) + 2, dtype=np.int64)]
+    n_float, n_int = len(PACK_ORDER), HEADER * len(PACK_ORDER) + 2
     for m, name in enumerate(PACK_ORDER):
         model = aero.models[name]
         if tuple(model.input_names) != COEFFICIENTS[name]:
@@ -81,6 +86,12 @@ def pack_models(aero: FuzzyAerodynamics) -> tuple[np.ndarray, np.ndarray]:
             head[slot] = n_int
             ints.append(np.ravel(arr).astype(np.int64))
             n_int += arr.size
+    for g in (LON, LAT):
+        group = pack_group(aero, PACK_ORDER[3 * g : 3 * g + 3])
+        if group is not None:
+            ints[0][_GROUPS + g] = n_float
+            floats.append(group)
+            n_float += group.size
     return np.ascontiguousarray(np.concatenate(floats)), np.ascontiguousarray(np.concatenate(ints))
 
 
@@ -107,15 +118,14 @@ def model_output(m: int, X: np.ndarray, floats: np.ndarray, ints: np.ndarray) ->
 
 
 @maybe_njit
-def unpack_models(floats: np.ndarray, ints: np.ndarray) -> tuple:
-    """``(models, shared)``: the kernel arguments of the six packed models (views, :data:`PACK_ORDER`), and per
-    model whether it shares the standardised inputs and rule strengths of the model before it in its group
-    (longitudinal, lateral) -- the shipped models do: one premise grid on α for all three of a group. Unpacked
-    once per kernel call and handed down: unpacking costs more than evaluating a row."""
-    models = (_unpack(0, floats, ints), _unpack(1, floats, ints), _unpack(2, floats, ints),
-              _unpack(3, floats, ints), _unpack(4, floats, ints), _unpack(5, floats, ints))
-    shared = (ints[_SHARED] != 0, ints[HEADER + _SHARED] != 0, ints[2 * HEADER + _SHARED] != 0,
-              ints[3 * HEADER + _SHARED] != 0, ints[4 * HEADER + _SHARED] != 0, ints[5 * HEADER + _SHARED] != 0)
+def unpack_group(floats: np.ndarray, ints: np.ndarray, group: int) -> tuple:
+    """``(models, shared)``: the kernel arguments of the three packed models of ``group`` (:data:`LON`,
+    :data:`LAT`; views), and per model whether it shares the standardised inputs and rule strengths of the model
+    before it in its group (the shipped models do: one premise grid on α for all three of a group)."""
+    m = 3 * group
+    models = (_unpack(m, floats, ints), _unpack(m + 1, floats, ints), _unpack(m + 2, floats, ints))
+    shared = (ints[m * HEADER + _SHARED] != 0, ints[(m + 1) * HEADER + _SHARED] != 0,
+              ints[(m + 2) * HEADER + _SHARED] != 0)
     return models, shared
 
 
@@ -142,64 +152,25 @@ def model_rows(model: tuple, x: np.ndarray, shared: bool, ks: tuple[int, int, in
 
 @maybe_njit
 def work_sizes(ints: np.ndarray) -> tuple[int, int]:
-    """``(width, rows)`` of the work array of :func:`model_rows` for every packed model (width ≥ d + 1, rules,
-    MFs per input; 7 rows (:func:`lon_rows_fused`'s) and one per premise input)."""
+    """``(width, rows)`` of the work array of :func:`model_rows` and of
+    :func:`turbenv.envs.lonpack.lon_coefficients` for every packed model (width ≥ d + 1, 3 × rules,
+    rules + MFs per input; 5 rows and one per premise input)."""
     width, n_premise = 4, 1
     for m in range(N_MODELS):
         h = ints[HEADER * m : HEADER * (m + 1)]
-        width = max(width, h[_D] + 1, h[_R], h[_C])
+        width = max(width, h[_D] + 1, 3 * h[_R], h[_R] + h[_C])
         n_premise = max(n_premise, h[_P])
-    return width, 7 + n_premise
+    return width, 5 + n_premise
 
 
 @maybe_njit
-def _fused_model(model: tuple, features: bool, col: int, lon: np.ndarray, hd: float, dd: float, damping: bool,
-                 work: np.ndarray, coef: np.ndarray) -> None:
-    """Column ``col`` of :func:`lon_rows_fused` for one model; with ``features``, its rule strengths (at α_t, and
-    with ``damping`` at α_t ± δ) are computed into ``work`` first, else those there are the model's."""
-    mean, scale, premise, centres, counts, kind, width, rules, cf = model
-    z1, phi, z1p, phip, z1m, phim, z1v, mu = work[0], work[1], work[2], work[3], work[4], work[5], work[6], work[7:]
-    if features:
-        row_features(lon, mean, scale, premise, centres, counts, kind, width, rules, mu, z1, phi)
-        if damping:
-            alpha = lon[0]
-            lon[0] = alpha + dd
-            row_features(lon, mean, scale, premise, centres, counts, kind, width, rules, mu, z1p, phip)
-            lon[0] = alpha - dd
-            row_features(lon, mean, scale, premise, centres, counts, kind, width, rules, mu, z1m, phim)
-            lon[0] = alpha
-    y0 = row_output(z1, phi, cf)
-    for j in range(lon.shape[0] + 1):
-        z1v[j] = z1[j]
-    z1v[2] = (hd - mean[1]) / scale[1]  # α̇_t = h: input 1
-    coef[0, col], coef[1, col], coef[2, col] = y0, row_output(z1v, phi, cf), y0
-    if damping:
-        coef[3, col], coef[4, col] = row_output(z1p, phip, cf), row_output(z1m, phim, cf)
+def group_pack(floats: np.ndarray, ints: np.ndarray, group: int) -> np.ndarray:
+    """The flat buffer of :func:`turbenv.envs.alphapack.pack_group` of ``group`` (:data:`LON`, :data:`LAT`)
+    inside ``floats`` (a view; empty where the group's models are not of its class)."""
+    start = ints[_GROUPS + group]
+    return floats[start:] if start > 0 else floats[:0]
 
 
-@inline_njit
-def lon_rows_fused(models: tuple, shared: tuple, lon: np.ndarray, hd: float, dd: float, damping: bool,
-                   work: np.ndarray, coef: np.ndarray) -> None:
-    """C_X, C_Z, C_m (columns 0, 2, 4 of the plant's coefficient rows) for the class of models the estimator
-    fits: one premise input, α_t (the rows at α̇_t = h and β̇_t = h then share the rule strengths of row 0).
-
-    The same formulas as the generic rows (:func:`model_rows`, :func:`turbenv.aero.membership.row_features`,
-    :func:`~turbenv.aero.membership.row_output`), each set of rule strengths computed once for every model of
-    the group that shares it: at α_t, and with ``damping`` at α_t ± δ (rows 3, 4 of C_X and C_Z). Row 2
-    (β̇_t = h) is row 0: β̇_t is not a longitudinal input. ``work`` rows 0-5 hold the standardised inputs and
-    strengths of the three α_t, row 6 the varied inputs, 7.. the memberships. The models are indexed
-    statically (a runtime index of the models' tuple copies it).
-    """
-    _fused_model(models[CX], True, 0, lon, hd, dd, damping, work, coef)
-    _fused_model(models[CZ], not shared[CZ], 2, lon, hd, dd, damping, work, coef)
-    _fused_model(models[CM], not shared[CM], 4, lon, hd, dd, False, work, coef)
-
-
-def fusable(ints: np.ndarray) -> bool:
-    """Whether the packed longitudinal models are of the class :func:`lon_rows_fused` evaluates (one premise
-    input, α_t, each; models that share features share all of them)."""
-    for m in (CX, CZ, CM):
-        h = ints[HEADER * m : HEADER * (m + 1)]
-        if h[_P] != 1 or ints[h[_O_PREM]] != 0:
-            return False
-    return True
+def packed_groups(ints: np.ndarray) -> tuple[bool, bool]:
+    """Whether the longitudinal and the lateral models carry the flat buffers of :mod:`turbenv.envs.alphapack`."""
+    return bool(ints[_GROUPS + LON] > 0), bool(ints[_GROUPS + LAT] > 0)

@@ -46,19 +46,32 @@ import numpy as np
 from turbenv.dynamics import state as s6
 from turbenv.dynamics._jit import HAVE_NUMBA, maybe_njit
 from turbenv.dynamics.eom import sixdof_trig
-from turbenv.envs.aeropack import (
-    CL,
-    CM,
-    CN,
-    CX,
-    CY,
-    CZ,
-    inline_njit,
-    lon_rows_fused,
-    model_rows,
-    unpack_models,
-    work_sizes,
+from turbenv.envs.aeropack import LAT, LON, group_pack, inline_njit, model_rows, unpack_group, work_sizes
+from turbenv.envs.airdata import (
+    ALPHA_T,
+    BETA_T,
+    CA,
+    CB,
+    CP,
+    CS,
+    CT,
+    MACH,
+    N_AIR,
+    QBAR,
+    RHO,
+    SA,
+    SB,
+    SP,
+    SS,
+    ST,
+    V_AIR,
+    W_DOT,
+    W_UP,
+    air_data,
+    angle_rates,
+    wind_sample,
 )
+from turbenv.envs.alphapack import lat_coefficients, lon_coefficients
 
 if HAVE_NUMBA:
     from numba import types
@@ -104,7 +117,7 @@ ACTUATOR_NAMES: tuple[str, ...] = ("elevator_rad", "aileron_rad", "dlc", "spoile
  P_DLC_CL, P_DLC_CD, P_SPOILER_CL, P_SPOILER_CD, P_ATM_H0, P_ATM_DH, P_DIFF_STEP) = range(22)
 P_TAU = 22  # 5 actuator time constants, s
 P_RATE = 27  # 5 actuator rate limits, unit/s (inf: none)
-P_FUSED = 32  # 1: the longitudinal models are of the class :func:`~turbenv.envs.aeropack.lon_rows_fused` evaluates
+P_FUSED = 32  # 1: evaluate the groups of models that have one from their flat buffers (turbenv.envs.alphapack)
 N_PARAMS = 33
 
 # auxiliary outputs
@@ -115,90 +128,6 @@ AUX_NAMES: tuple[str, ...] = (
 N_AUX = len(AUX_NAMES)
 (A_VA, A_ALPHA_T, A_BETA_T, A_NX, A_NY, A_NZ, A_QBAR, A_MACH, A_RHO, A_ALPHA_DOT, A_BETA_DOT, A_WIND, A_WIND_DOT,
  A_LAM_A, A_LAM_B) = range(N_AUX)
-
-
-@maybe_njit
-def wind_sample(t: float, table: np.ndarray, t0: float, dt: float) -> tuple[float, float]:
-    """Vertical wind (positive up) and its rate at ``t`` from cubic pieces ``table[i] = (c3, c2, c1, c0)``.
-
-    Piece i covers ``[t0 + i dt, t0 + (i + 1) dt]``; outside the covered span the end values are held.
-    """
-    n = table.shape[0]
-    s = (t - t0) / dt
-    if not s > 0.0:
-        return table[0, 3], 0.0
-    if s >= n:
-        c = table[n - 1]
-        return ((c[0] * dt + c[1]) * dt + c[2]) * dt + c[3], 0.0
-    i = int(s)
-    c = table[i]
-    u = t - (t0 + i * dt)
-    return ((c[0] * u + c[1]) * u + c[2]) * u + c[3], (3.0 * c[0] * u + 2.0 * c[1]) * u + c[2]
-
-
-@maybe_njit
-def atmosphere(h: float, table: np.ndarray, h0: float, dh: float) -> tuple[float, float]:
-    """Density and speed of sound at altitude ``h`` by linear interpolation of ``table[k] = (rho, a)``.
-
-    Held at the ends of the table; a NaN altitude reads the first row (the NaN reaches the outputs through the
-    state anyway, and the index must stay valid).
-    """
-    s = (h - h0) / dh
-    if not s > 0.0:
-        s = 0.0
-    s = min(s, table.shape[0] - 1.000001)
-    k = int(s)
-    f = s - k
-    return table[k, 0] + f * (table[k + 1, 0] - table[k, 0]), table[k, 1] + f * (table[k + 1, 1] - table[k, 1])
-
-
-@maybe_njit
-def _angle_rates(x: np.ndarray, dx: np.ndarray, air: np.ndarray) -> tuple[float, float]:
-    """α̇_t and β̇_t for the rigid-body rates ``dx`` (Eqs. 1-3, 13-15), given the air data ``air`` (the body
-    wind's rate, the air velocity, the sines and cosines of the state's angles)."""
-    V = x[s6.V]
-    sa, ca, sb, cb = air[SA], air[CA], air[SB], air[CB]
-    ua, va, wa, ddx, ddy, ddz = air[UA], air[VA], air[WA], air[DDX], air[DDY], air[DDZ]
-    dV, da, db = dx[0], dx[1], dx[2]
-    du = dV * cb * ca - V * sb * ca * db - V * cb * sa * da - ddx
-    dv = dV * sb + V * cb * db - ddy
-    dw = dV * cb * sa - V * sb * sa * db + V * cb * ca * da - ddz
-    uw2 = ua * ua + wa * wa
-    va2 = uw2 + va * va
-    dva = (ua * du + va * dv + wa * dw) / math.sqrt(va2)
-    return (ua * dw - wa * du) / uw2, (math.sqrt(va2) * dv - va * dva) / (math.sqrt(va2) * math.sqrt(uw2))
-
-
-# air data of plant_eval_into, then the sines and cosines of the state's angles α_m, β_m, θ, φ, ψ
-(W_UP, W_DOT, DDX, DDY, DDZ, UA, VA, WA, V_AIR, ALPHA_T, BETA_T, RHO, QBAR, MACH, SA, CA, SB, CB, ST, CT, SP, CP,
- SS, CS) = range(24)
-N_AIR = 24
-
-
-@maybe_njit
-def _air_data(t: float, x: np.ndarray, prm: np.ndarray, wind: np.ndarray, wind_t0: float, wind_dt: float,
-              wind_gain: float, atm: np.ndarray, air: np.ndarray) -> None:
-    """The wind (``wind_gain`` times the track's), its body-axis rate and the air data of one aircraft into
-    ``air`` (Eqs. 13-17), with the sines and cosines of the angles (computed once per evaluation)."""
-    V, al, be, p, q, r, th, ph = x[s6.V], x[s6.ALPHA], x[s6.BETA], x[s6.P], x[s6.Q], x[s6.R], x[s6.THETA], x[s6.PHI]
-    sa, ca, sb, cb = math.sin(al), math.cos(al), math.sin(be), math.cos(be)
-    st, ct, sp, cp = math.sin(th), math.cos(th), math.sin(ph), math.cos(ph)
-    air[SA], air[CA], air[SB], air[CB], air[ST], air[CT], air[SP], air[CP] = sa, ca, sb, cb, st, ct, sp, cp
-    air[SS], air[CS] = math.sin(x[s6.PSI]), math.cos(x[s6.PSI])
-    w_up, w_up_dot = wind_sample(t, wind, wind_t0, wind_dt)
-    w_up, w_up_dot = wind_gain * w_up, wind_gain * w_up_dot
-    # Eqs. (16)-(17): R^T W with W = (0, 0, -w_up) north-east-down (R: the matrix of Eqs. 10-12)
-    wbx, wby, wbz = st * w_up, -sp * ct * w_up, -cp * ct * w_up
-    rbx, rby, rbz = st * w_up_dot, -sp * ct * w_up_dot, -cp * ct * w_up_dot
-    air[DDX], air[DDY], air[DDZ] = rbx - (q * wbz - r * wby), rby - (r * wbx - p * wbz), rbz - (p * wby - q * wbx)
-    ua = V * cb * ca - wbx  # Eqs. (13)-(15) less the wind
-    va = V * sb - wby
-    wa = V * cb * sa - wbz
-    v_air = math.sqrt(ua * ua + va * va + wa * wa)
-    air[ALPHA_T], air[BETA_T] = math.atan2(wa, ua), math.asin(min(max(va / v_air, -1.0), 1.0))
-    rho, sound = atmosphere(-x[s6.ZE], atm, prm[P_ATM_H0], prm[P_ATM_DH])
-    air[W_UP], air[W_DOT], air[UA], air[VA], air[WA], air[V_AIR] = w_up, w_up_dot, ua, va, wa, v_air
-    air[RHO], air[QBAR], air[MACH] = rho, 0.5 * rho * v_air * v_air, v_air / sound
 
 
 # rows of the work array (see workspace): the model inputs and outputs, the air data, the coefficient rows, the
@@ -218,25 +147,34 @@ def workspace(ints: np.ndarray) -> np.ndarray:
 
 
 @inline_njit
-def _coefficients(air: np.ndarray, x: np.ndarray, prm: np.ndarray, models: tuple, shared: tuple, lateral: bool,
-                  damping: bool, work: np.ndarray, coef: np.ndarray) -> None:
+def _lon_inputs(air: np.ndarray, x: np.ndarray, prm: np.ndarray, work: np.ndarray) -> np.ndarray:
+    """The longitudinal models' raw inputs (α_t, α̇_t = 0, q, k₁, β_t, δ_e, M, p, q̄) in the work array."""
+    lon = work[WK_LON, :9]
+    lon[0], lon[1], lon[2], lon[3] = air[ALPHA_T], 0.0, x[s6.Q], prm[P_K1]
+    lon[4], lon[5], lon[6], lon[7], lon[8] = air[BETA_T], x[ELEV], air[MACH], x[s6.P], air[QBAR]
+    return lon
+
+
+@inline_njit
+def _coefficients(air: np.ndarray, x: np.ndarray, prm: np.ndarray, floats: np.ndarray, ints: np.ndarray,
+                  lateral: bool, damping: bool, work: np.ndarray, coef: np.ndarray) -> None:
     """C_X, C_Y, C_Z, C_l, C_m, C_n (columns of ``coef``) at the rows the solve and λ need.
 
     Row 0: α̇_t = β̇_t = 0; row 1: α̇_t = h; row 2: β̇_t = h; with ``damping`` rows 3, 4: C_X, C_Z at α_t ± δ and
     rows 5, 6: C_Y at β_t ± δ (rates 0; the other entries of these rows are not used and not computed). Without
-    ``lateral`` the lateral columns are 0. Each model is evaluated at row 0 and the other rows varied from it
-    (:func:`~turbenv.envs.aeropack.model_rows`); β̇_t is not an input of the longitudinal models, so their row
-    2 is row 0.
+    ``lateral`` the lateral columns are 0. With ``P_FUSED`` a group of models of the estimator's class is
+    evaluated from its flat buffer (:mod:`turbenv.envs.alphapack`), otherwise by the generic rows
+    (:func:`_group_rows`); β̇_t is not an input of the longitudinal models, so their row 2 is row 0.
     """
     hd, dd = prm[P_RATE_STEP], prm[P_DIFF_STEP]
-    out, scratch = work[WK_OUT], work[WK_MODEL:]
-    lon = work[WK_LON, :9]  # alpha alpha_dot q k1 beta elev mach p qbar
-    lon[0], lon[1], lon[2], lon[3] = air[ALPHA_T], 0.0, x[s6.Q], prm[P_K1]
-    lon[4], lon[5], lon[6], lon[7], lon[8] = air[BETA_T], x[ELEV], air[MACH], x[s6.P], air[QBAR]
-    if prm[P_FUSED] != 0.0:
-        lon_rows_fused(models, shared, lon, hd, dd, damping, scratch, coef)
+    scratch = work[WK_MODEL:]
+    fused = prm[P_FUSED] != 0.0
+    lon = _lon_inputs(air, x, prm, work)
+    pk = group_pack(floats, ints, LON)
+    if fused and pk.shape[0] > 0:
+        lon_coefficients(pk, lon, hd, dd, damping, scratch, coef)
     else:
-        _lon_rows(models, shared, lon, hd, dd, damping, scratch, out, coef)
+        _group_rows(floats, ints, LON, lon, hd, dd, damping, work, coef)
     if not lateral:
         for r in range(3):
             coef[r, 1] = coef[r, 3] = coef[r, 5] = 0.0
@@ -244,23 +182,34 @@ def _coefficients(air: np.ndarray, x: np.ndarray, prm: np.ndarray, models: tuple
     lat = work[WK_LAT, :11]  # alpha beta phi p r k2 ail rud mach alpha_dot beta_dot
     lat[0], lat[1], lat[2], lat[3], lat[4], lat[5] = air[ALPHA_T], air[BETA_T], x[s6.PHI], x[s6.P], x[s6.R], prm[P_K2]
     lat[6], lat[7], lat[8], lat[9], lat[10] = x[AIL], prm[P_RUDDER], air[MACH], 0.0, 0.0
-    _lat_model(models[CY], shared[CY], 1, lat, hd, dd, damping, scratch, out, coef)
-    _lat_model(models[CL], shared[CL], 3, lat, hd, dd, False, scratch, out, coef)
-    _lat_model(models[CN], shared[CN], 5, lat, hd, dd, False, scratch, out, coef)
-
-
-@inline_njit
-def _lon_rows(models: tuple, shared: tuple, lon: np.ndarray, hd: float, dd: float, damping: bool,
-              scratch: np.ndarray, out: np.ndarray, coef: np.ndarray) -> None:
-    """Columns C_X, C_Z, C_m of :func:`_coefficients` by the generic row evaluation (any premise): the fallback
-    of :func:`~turbenv.envs.aeropack.lon_rows_fused` and its test oracle."""
-    for_damping = (lon[0] + dd, lon[0] - dd) if damping else (0.0, 0.0)  # C_X, C_Z at α_t ± δ
-    _lon_model(models[CX], shared[CX], 0, lon, hd, damping, for_damping, scratch, out, coef)  # static indices:
-    _lon_model(models[CZ], shared[CZ], 2, lon, hd, damping, for_damping, scratch, out, coef)  # a runtime one
-    _lon_model(models[CM], shared[CM], 4, lon, hd, False, for_damping, scratch, out, coef)  # copies the tuple
+    pk = group_pack(floats, ints, LAT)
+    if fused and pk.shape[0] > 0:
+        lat_coefficients(pk, lat, hd, dd, damping, scratch, coef)
+    else:
+        _group_rows(floats, ints, LAT, lat, hd, dd, damping, work, coef)
 
 
 @maybe_njit
+def _group_rows(floats: np.ndarray, ints: np.ndarray, group: int, inputs: np.ndarray, hd: float, dd: float,
+                damping: bool, work: np.ndarray, coef: np.ndarray) -> None:
+    """The columns of one group (:data:`~turbenv.envs.aeropack.LON`: C_X, C_Z, C_m; ``LAT``: C_Y, C_l, C_n) of
+    :func:`_coefficients` by the generic row evaluation (any premise): the fallback of
+    :mod:`turbenv.envs.alphapack` and its test oracle. Each model is evaluated at row 0 and the other rows varied
+    from it (:func:`~turbenv.envs.aeropack.model_rows`)."""
+    models, shared = unpack_group(floats, ints, group)
+    out, scratch = work[WK_OUT], work[WK_MODEL:]
+    if group == LON:  # static model indices: a runtime index of the tuple copies it
+        for_damping = (inputs[0] + dd, inputs[0] - dd) if damping else (0.0, 0.0)  # C_X, C_Z at α_t ± δ
+        _lon_model(models[0], shared[0], 0, inputs, hd, damping, for_damping, scratch, out, coef)
+        _lon_model(models[1], shared[1], 2, inputs, hd, damping, for_damping, scratch, out, coef)
+        _lon_model(models[2], shared[2], 4, inputs, hd, False, for_damping, scratch, out, coef)
+    else:
+        _lat_model(models[0], shared[0], 1, inputs, hd, dd, damping, scratch, out, coef)
+        _lat_model(models[1], shared[1], 3, inputs, hd, dd, False, scratch, out, coef)
+        _lat_model(models[2], shared[2], 5, inputs, hd, dd, False, scratch, out, coef)
+
+
+@inline_njit
 def _lon_model(model: tuple, shared: bool, col: int, lon: np.ndarray, hd: float, damping: bool,
                alphas: tuple[float, float], scratch: np.ndarray, out: np.ndarray, coef: np.ndarray) -> None:
     """Column ``col`` of :func:`_coefficients` for a longitudinal model: rows 0-2, and 3-4 (α_t = ``alphas``) with
@@ -272,7 +221,7 @@ def _lon_model(model: tuple, shared: bool, col: int, lon: np.ndarray, hd: float,
         coef[3, col], coef[4, col] = out[2], out[3]
 
 
-@maybe_njit
+@inline_njit
 def _lat_model(model: tuple, shared: bool, col: int, lat: np.ndarray, hd: float, dd: float, damping: bool,
                scratch: np.ndarray, out: np.ndarray, coef: np.ndarray) -> None:
     """Column ``col`` of :func:`_coefficients` for a lateral model: rows 0-2, and 5-6 (β_t ± δ) with ``damping``."""
@@ -291,9 +240,9 @@ def _finish(x: np.ndarray, cmd: np.ndarray, air: np.ndarray, coef: np.ndarray, f
     """dx/dt and aux of one aircraft from its coefficient rows, forces and rigid-body rates (Eqs. 20-22, 26-27)."""
     hd, dd = prm[P_RATE_STEP], prm[P_DIFF_STEP]
     # the consistent aerodynamic-angle rates: (a, b) = g0 + G (a, b) / h
-    g0a, g0b = _angle_rates(x, rig[0], air)
-    g1a, g1b = _angle_rates(x, rig[1], air)
-    g2a, g2b = _angle_rates(x, rig[2], air) if lateral else (g0a, g0b)
+    g0a, g0b = angle_rates(x, rig[0], air)
+    g1a, g1b = angle_rates(x, rig[1], air)
+    g2a, g2b = angle_rates(x, rig[2], air) if lateral else (g0a, g0b)
     m11, m12 = 1.0 - (g1a - g0a) / hd, -(g2a - g0a) / hd
     m21, m22 = -(g1b - g0b) / hd, 1.0 - (g2b - g0b) / hd
     det = max(m11 * m22 - m12 * m21, prm[P_MIN_DEN])
@@ -334,23 +283,11 @@ def _finish(x: np.ndarray, cmd: np.ndarray, air: np.ndarray, coef: np.ndarray, f
         aux[A_LAM_A] = aux[A_LAM_B] = 0.0
 
 
-@maybe_njit
-def plant_eval_into(t: float, x: np.ndarray, cmd: np.ndarray, prm: np.ndarray, wind: np.ndarray, wind_t0: float,
-                    wind_dt: float, wind_gain: float, atm: np.ndarray, models: tuple, shared: tuple, damping: bool,
-                    work: np.ndarray, dx: np.ndarray, aux: np.ndarray) -> None:
-    """dx/dt (17,) of one aircraft's augmented state ``x`` under commands ``cmd`` (5,) into ``dx``, its aux outputs
-    (:data:`AUX_NAMES`; λ only with ``damping``) into ``aux``, in the wind of cubic pieces ``wind`` times
-    ``wind_gain``.
-
-    Allocation-free: ``models, shared`` are :func:`~turbenv.envs.aeropack.unpack_models`'s, ``work`` is
-    :func:`workspace`'s array. The 6-DOF right-hand side is
-    :func:`turbenv.dynamics.eom.sixdof_point`, at the rate rows (α̇_t = β̇_t = 0; α̇_t = h; β̇_t = h with the
-    lateral models). Raises ZeroDivisionError at a zero airspeed.
-    """
-    lateral = prm[P_LATERAL] != 0.0
-    air, coef, frc, rig = work[WK_AIR], work[WK_COEF:WK_FORCE], work[WK_FORCE:WK_RIG], work[WK_RIG:WK_MODEL]
-    _air_data(t, x, prm, wind, wind_t0, wind_dt, wind_gain, atm, air)
-    _coefficients(air, x, prm, models, shared, lateral, damping, work, coef)
+@inline_njit
+def _forces_and_rates(x: np.ndarray, air: np.ndarray, prm: np.ndarray, lateral: bool, work: np.ndarray) -> None:
+    """Forces and moments of the coefficient rows (with the direct-lift increments and the thrust) and the
+    6-DOF rates of each rate row (Eqs. 1-12, :func:`turbenv.dynamics.eom.sixdof_trig`), into the work array."""
+    coef, frc, rig = work[WK_COEF:WK_FORCE], work[WK_FORCE:WK_RIG], work[WK_RIG:WK_MODEL]
     alpha_t = air[ALPHA_T]
     qs = air[QBAR] * prm[P_S]
     dcl = prm[P_DLC_CL] * x[DLC] - prm[P_SPOILER_CL] * x[SPOILER]
@@ -370,7 +307,27 @@ def plant_eval_into(t: float, x: np.ndarray, cmd: np.ndarray, prm: np.ndarray, w
             x[s6.V], air[SA], air[CA], air[SB], air[CB], x[s6.P], x[s6.Q], x[s6.R], air[ST], air[CT], air[SP], air[CP],
             air[SS], air[CS], f[0], f[1], f[2], f[3], f[4], f[5], prm[P_MASS], prm[P_IXX], prm[P_IYY], prm[P_IZZ],
             prm[P_IXZ], prm[P_G])
-    _finish(x, cmd, air, coef, frc, rig, prm, lateral, damping, dx, aux)
+
+
+@maybe_njit
+def plant_eval_into(t: float, x: np.ndarray, cmd: np.ndarray, prm: np.ndarray, wind: np.ndarray, wind_t0: float,
+                    wind_dt: float, wind_gain: float, atm: np.ndarray, floats: np.ndarray, ints: np.ndarray,
+                    damping: bool, work: np.ndarray, dx: np.ndarray, aux: np.ndarray) -> None:
+    """dx/dt (17,) of one aircraft's augmented state ``x`` under commands ``cmd`` (5,) into ``dx``, its aux outputs
+    (:data:`AUX_NAMES`; λ only with ``damping``) into ``aux``, in the wind of cubic pieces ``wind`` times
+    ``wind_gain``.
+
+    Allocation-free: ``floats, ints`` are the packed models (:func:`~turbenv.envs.aeropack.pack_models`),
+    ``work`` is :func:`workspace`'s array. The 6-DOF right-hand side is :func:`turbenv.dynamics.eom.sixdof_trig`,
+    at the rate rows (α̇_t = β̇_t = 0; α̇_t = h; β̇_t = h with the lateral models). Raises ZeroDivisionError at a
+    zero airspeed.
+    """
+    lateral = prm[P_LATERAL] != 0.0
+    air, coef = work[WK_AIR], work[WK_COEF:WK_FORCE]
+    air_data(t, x, prm[P_ATM_H0], prm[P_ATM_DH], wind, wind_t0, wind_dt, wind_gain, atm, air)
+    _coefficients(air, x, prm, floats, ints, lateral, damping, work, coef)
+    _forces_and_rates(x, air, prm, lateral, work)
+    _finish(x, cmd, air, coef, work[WK_FORCE:WK_RIG], work[WK_RIG:WK_MODEL], prm, lateral, damping, dx, aux)
 
 
 @maybe_njit
@@ -383,10 +340,9 @@ def plant_eval(t: float, x: np.ndarray, cmd: np.ndarray, prm: np.ndarray, wind: 
     are written into ``aux`` (length :data:`N_AUX`).
     """
     dx = np.empty(N_AUG)
-    models, shared = unpack_models(borrowed(floats), borrowed(ints))
     plant_eval_into(t, borrowed(x), borrowed(cmd), borrowed(prm), borrowed(wind), wind_t0, wind_dt, wind_gain,
-                    borrowed(atm),
-                    models, shared, damping, borrowed(work), borrowed(dx), borrowed(aux))
+                    borrowed(atm), borrowed(floats), borrowed(ints), damping, borrowed(work), borrowed(dx),
+                    borrowed(aux))
     return dx
 
 

@@ -29,7 +29,7 @@ from turbenv.dynamics._jit import maybe_njit
 from turbenv.dynamics.eom import G0
 from turbenv.dynamics.integrators import STAGE_TIMES, lawson_rk4_stage
 from turbenv.envs import kernel as K
-from turbenv.envs.aeropack import fusable, pack_models, unpack_models
+from turbenv.envs.aeropack import pack_models
 from turbenv.envs.scenario import WindTrack
 
 _STAGE_TIMES = np.array(STAGE_TIMES)  # a global array is a compile-time constant to numba
@@ -37,10 +37,9 @@ _STAGE_TIMES = np.array(STAGE_TIMES)  # a global array is a compile-time constan
 
 @maybe_njit
 def _advance(t: float, x: np.ndarray, cmd: np.ndarray, lam: np.ndarray, h: float, substeps: int, prm: np.ndarray,
-             wind: np.ndarray, wind_t0: float, wind_dt: float, wind_gain: float, atm: np.ndarray, models: tuple,
-             shared: tuple, work: np.ndarray, aux: np.ndarray, out: np.ndarray) -> None:
-    """:func:`plant_advance` on unpacked models (:func:`turbenv.envs.aeropack.unpack_models`), its stage buffers
-    in ``work``."""
+             wind: np.ndarray, wind_t0: float, wind_dt: float, wind_gain: float, atm: np.ndarray, floats: np.ndarray,
+             ints: np.ndarray, work: np.ndarray, aux: np.ndarray, out: np.ndarray) -> None:
+    """:func:`plant_advance` with its stage buffers in ``work``."""
     k, f, start = work[K.WK_STAGES:K.WK_F, :K.N_AUG], work[K.WK_F, :K.N_AUG], work[K.WK_START, :K.N_AUG]
     point, nxt = work[K.WK_POINT, :K.N_AUG], work[K.WK_NEXT, :K.N_AUG]
     point[:] = x
@@ -49,7 +48,7 @@ def _advance(t: float, x: np.ndarray, cmd: np.ndarray, lam: np.ndarray, h: float
         start[:] = point
         for stage in range(4):
             tt = ts + _STAGE_TIMES[stage] * h if stage else ts
-            K.plant_eval_into(tt, point, cmd, prm, wind, wind_t0, wind_dt, wind_gain, atm, models, shared, False,
+            K.plant_eval_into(tt, point, cmd, prm, wind, wind_t0, wind_dt, wind_gain, atm, floats, ints, False,
                               work, f, aux)
             lawson_rk4_stage(stage, h, lam, start, start, point, f, k, nxt)
             point, nxt = nxt, point
@@ -70,9 +69,8 @@ def plant_advance(t: float, x: np.ndarray, cmd: np.ndarray, lam: np.ndarray, h: 
     (:data:`turbenv.envs.kernel.BORROWING`).
     """
     b = K.borrowed
-    models, shared = unpack_models(b(floats), b(ints))
-    _advance(t, b(x), b(cmd), b(lam), h, substeps, b(prm), b(wind), wind_t0, wind_dt, wind_gain, b(atm), models,
-             shared, b(work), b(aux), b(out))
+    _advance(t, b(x), b(cmd), b(lam), h, substeps, b(prm), b(wind), wind_t0, wind_dt, wind_gain, b(atm), b(floats),
+             b(ints), b(work), b(aux), b(out))
 
 
 STATE_NAMES: tuple[str, ...] = (
@@ -104,8 +102,8 @@ class PlantConfig:
     altitude_window_m
         Half-width of the tabulated atmosphere around the trim altitude (linear in 5 m steps).
     fused
-        Evaluate the longitudinal models by :func:`turbenv.envs.aeropack.lon_rows_fused` when they are of its
-        class (False: always the generic rows; the results agree to round-off).
+        Evaluate each group of models (longitudinal, lateral) from its flat buffer (:mod:`turbenv.envs.alphapack`)
+        when it is of that class (False: always the generic rows; the results are the same to the last bit).
     """
 
     lateral: bool = False
@@ -165,7 +163,7 @@ class AircraftPlant:
         prm[[K.P_ATM_H0, K.P_ATM_DH, K.P_DIFF_STEP]] = h0, self.atm_dh, c.diff_step
         prm[K.P_TAU : K.P_TAU + K.N_ACT] = c.tau_s
         prm[K.P_RATE : K.P_RATE + K.N_ACT] = c.rate_limits
-        prm[K.P_FUSED] = float(c.fused and fusable(self.ints))
+        prm[K.P_FUSED] = float(c.fused)
         self.prm = prm
         self._lam = np.zeros(K.N_AUG)
         self._scratch = np.empty(K.N_AUX)

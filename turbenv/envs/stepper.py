@@ -34,7 +34,6 @@ from turbenv.dynamics import state as s6
 from turbenv.dynamics._jit import HAVE_NUMBA, njit_cached
 from turbenv.dynamics.integrators import lawson_component
 from turbenv.envs import kernel as K
-from turbenv.envs.aeropack import unpack_models
 from turbenv.envs.reward import ALT_SCALE_M, FT, PITCH_SCALE, ROLL_SCALE
 from turbenv.envs.trim import start_in_wind
 
@@ -125,8 +124,8 @@ def _command(a: np.ndarray, row: np.ndarray, ecfg: np.ndarray) -> None:
 
 
 @_compiled
-def _physics(row: np.ndarray, prm: np.ndarray, ecfg: np.ndarray, wind: np.ndarray, atm: np.ndarray, models: tuple,
-             shared: tuple, work: np.ndarray) -> bool:
+def _physics(row: np.ndarray, prm: np.ndarray, ecfg: np.ndarray, wind: np.ndarray, atm: np.ndarray,
+             floats: np.ndarray, ints: np.ndarray, work: np.ndarray) -> bool:
     """The airframe over one decision step (the scheme of ``E_SCHEME``) and the evaluation with damping at its
     end, into the row; False (the row unchanged) where the result is not finite.
 
@@ -134,14 +133,14 @@ def _physics(row: np.ndarray, prm: np.ndarray, ecfg: np.ndarray, wind: np.ndarra
     plant evaluation appears once in the compiled code.
     """
     try:
-        return _integrate(row, prm, ecfg, wind, atm, models, shared, work)
+        return _integrate(row, prm, ecfg, wind, atm, floats, ints, work)
     except Exception:  # numba raises ZeroDivisionError (a zero airspeed): the state is not finite alike
         return False
 
 
 @_compiled
 def _integrate(row: np.ndarray, prm: np.ndarray, ecfg: np.ndarray, wind: np.ndarray, atm: np.ndarray,
-               models: tuple, shared: tuple, work: np.ndarray) -> bool:
+               floats: np.ndarray, ints: np.ndarray, work: np.ndarray) -> bool:
     """:func:`_physics` without its guard."""
     dt, h, n_air, exact = ecfg[E_DT], ecfg[E_H], int(ecfg[E_NAIR]), ecfg[E_SCHEME] == SCHEME_EXACT
     t = row[S_K] * dt
@@ -166,8 +165,7 @@ def _integrate(row: np.ndarray, prm: np.ndarray, ecfg: np.ndarray, wind: np.ndar
                     return False
         elif stage == 0:
             start[:] = point
-        K.plant_eval_into(t + s, point, cmd, prm, wind, t0, wind_dt, gain, atm, models, shared, last, work, f,
-                          aux_new)
+        K.plant_eval_into(t + s, point, cmd, prm, wind, t0, wind_dt, gain, atm, floats, ints, last, work, f, aux_new)
         if last:
             break
         for i in range(n_int):
@@ -270,8 +268,8 @@ def rows(lo: int, hi: int, phase: int, actions: np.ndarray, st: np.ndarray, tabl
     left as it was, with the code -1.
     """
     b = K.borrowed
-    models, shared = unpack_models(b(floats), b(ints))
     prm, ecfg, atm, tables, extra, work = b(prm), b(ecfg), b(atm), b(tables), b(extra), b(work)
+    floats, ints = b(floats), b(ints)
     st, obs, out, actions = b(st), b(obs), b(out), b(actions)
     a = np.empty(MAX_CHANNELS)
     for i in range(lo, hi):
@@ -290,7 +288,7 @@ def rows(lo: int, hi: int, phase: int, actions: np.ndarray, st: np.ndarray, tabl
             _command(a, row, ecfg)
             if phase == 1:
                 continue
-            row[S_OK] = 1.0 if _physics(row, prm, ecfg, wind, atm, models, shared, work) else 0.0
+            row[S_OK] = 1.0 if _physics(row, prm, ecfg, wind, atm, floats, ints, work) else 0.0
         row[S_K] += 1.0
         if row[S_OK] != 0.0:
             _observe(row, ecfg, wind, obs[i])
@@ -317,8 +315,7 @@ def start_rows(mask: np.ndarray, evaluate: bool, st: np.ndarray, tables: np.ndar
     and length ``S_NSTEPS`` are set: the trim carried by the wind at t = 0, trim commands, its evaluation with
     damping (``evaluate``; else the state and aux are in the row already), the observation and info."""
     b = K.borrowed
-    models, shared = unpack_models(b(floats), b(ints))
-    st, obs, out, work = b(st), b(obs), b(out), b(work)
+    st, obs, out, work, floats, ints = b(st), b(obs), b(out), b(work), b(floats), b(ints)
     for i in range(st.shape[0]):
         if not mask[i]:
             continue
@@ -334,7 +331,7 @@ def start_rows(mask: np.ndarray, evaluate: bool, st: np.ndarray, tables: np.ndar
         if evaluate:
             w0 = row[S_GAIN] * K.wind_sample(0.0, wind, row[S_T0], ecfg[E_WIND_DT])[0]
             start_in_wind(ecfg[E_TRIM:E_TRIM + K.N_AUG], w0, x)
-            K.plant_eval_into(0.0, x, cmd, prm, wind, row[S_T0], ecfg[E_WIND_DT], row[S_GAIN], atm, models, shared,
+            K.plant_eval_into(0.0, x, cmd, prm, wind, row[S_T0], ecfg[E_WIND_DT], row[S_GAIN], atm, floats, ints,
                               True, work, work[K.WK_F, :K.N_AUG], aux)
         row[S_ALT0] = -x[s6.ZE]
         _observe(row, ecfg, wind, obs[i])

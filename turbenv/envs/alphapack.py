@@ -1,0 +1,187 @@
+"""Fuzzy models of the class the estimator fits, evaluated from one flat buffer per group.
+
+The estimator fits each group of three models -- C_X, C_Z, C_m and C_Y, C_l, C_n -- on one premise input, the
+total angle of attack α_t (the first input of both groups), with Gaussian membership functions and one premise
+grid for the group (:mod:`turbenv.aero.fuzzy`). For that class every row the env's plant needs shares the rule
+strengths of its group's row at α_t, except the rows at α_t ± δ: the rates α̇_t, β̇_t and the sideslip are not
+premise inputs. :func:`lon_coefficients` and :func:`lat_coefficients` compute the rows of
+:func:`turbenv.envs.kernel.plant_eval_into` from :func:`pack_group`'s buffer: the standardised inputs once, the
+memberships once per α_t, and the rules' linear functions of the three models in one pass over the inputs, so
+that nothing is handed from call to call but that buffer (a tuple of the models' arrays, passed by value, cost
+more than the arithmetic).
+
+The arithmetic is that of :func:`turbenv.aero.membership.row_features`,
+:func:`~turbenv.aero.membership.row_output` and :func:`~turbenv.aero.membership.output_varied`, operation for
+operation (each rule's linear function summed in input order, the strengths normalised as there), so the result
+is the generic path's to the last bit; ``tests/test_env_stepper.py`` checks that on random states.
+
+Layout of a buffer: ``[d, m, R, σ]``, then the inputs' means (d) and scales (d), the MF centres (m), the MF of
+each rule (R), and the three models' coefficients ordered ``(d + 1, model, R)`` (input-major, so that one pass
+over the inputs sums every rule's linear function).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from turbenv.aero.aerodynamics import FuzzyAerodynamics
+from turbenv.aero.membership import MEMBERSHIP_KINDS
+from turbenv.dynamics._jit import njit_cached
+
+_D, _M, _R, _SIGMA, _BODY = 0, 1, 2, 3, 4
+_NO_FIRING = 1e-200  # as turbenv.aero.membership: below this total strength the nearest rule takes it all
+N_GROUP = 3
+"""Models in a buffer."""
+
+
+def pack_group(aero: FuzzyAerodynamics, names: tuple[str, str, str]) -> np.ndarray | None:
+    """The flat buffer of the three models ``names`` of ``aero`` (C_X, C_Z, C_m or C_Y, C_l, C_n), or None where
+    they are not of the class evaluated here (one Gaussian premise input, the first (α_t), with at least two
+    MFs; the same inputs' standardisation and premise grid)."""
+    args = [aero.models[name]._args for name in names]
+    mean, scale, premise, centres, counts, kind, width, rules, _ = args[0]
+    same = all(np.array_equal(u, v) for other in args[1:] for u, v in zip(args[0][:-1], other[:-1], strict=True))
+    if not same or premise.size != 1 or premise[0] != 0 or kind != MEMBERSHIP_KINDS["gaussian"] or counts[0] < 2:
+        return None
+    m = int(counts[0])
+    c = centres[0, :m]
+    sigma = width * (c[m - 1] - c[0]) / (m - 1)  # as turbenv.aero.membership._memberships
+    head = np.array([mean.size, m, rules.shape[0], sigma], dtype=np.float64)
+    coefs = np.stack([a[-1] for a in args])  # (model, rule, input) -> (input, model, rule)
+    return np.concatenate([head, mean, scale, c, rules[:, 0].astype(np.float64), coefs.transpose(2, 0, 1).ravel()])
+
+
+@njit_cached(inline="always")
+def _strengths(za: float, pk: np.ndarray, phi: np.ndarray) -> None:
+    """Normalised rule strengths at the standardised α_t ``za`` into ``phi[:R]`` (``phi[R:R + m]``: the
+    memberships)."""
+    d, m, n_rules, sigma = int(pk[_D]), int(pk[_M]), int(pk[_R]), pk[_SIGMA]
+    o_c = _BODY + 2 * d
+    o_rule = o_c + m
+    mu = phi[n_rules:]
+    top = -np.inf
+    for j in range(m):
+        e = (za - pk[o_c + j]) / sigma
+        mu[j] = -0.5 * e * e
+        top = max(top, mu[j])
+    total = 0.0
+    for j in range(m):
+        mu[j] = np.exp(mu[j] - top)
+        total += mu[j]
+    for j in range(m):
+        mu[j] /= total
+    firing = 0.0
+    for r in range(n_rules):
+        phi[r] = mu[int(pk[o_rule + r])]
+        firing += phi[r]
+    if firing > _NO_FIRING:
+        for r in range(n_rules):
+            phi[r] /= firing
+        return
+    best, best_d2 = 0, np.inf
+    for r in range(n_rules):
+        e = za - pk[o_c + int(pk[o_rule + r])]
+        phi[r] = 0.0
+        if e * e < best_d2:
+            best, best_d2 = r, e * e
+    phi[best] = 1.0
+
+
+@njit_cached(inline="always")
+def _linear(pk: np.ndarray, z: np.ndarray, k_a: int, z_a: float, k_b: int, z_b: float, n: int, lin_a: np.ndarray,
+            lin_b: np.ndarray) -> None:
+    """The linear functions of the first ``n`` of the models' rules (model-major) at the standardised row ``z``
+    with entry ``k_a`` replaced by ``z_a`` (``k_a`` < 0: none) into ``lin_a``, and with entry ``k_b`` replaced by
+    ``z_b`` into ``lin_b``, each summed in input order."""
+    d, m, n_rules = int(pk[_D]), int(pk[_M]), int(pk[_R])
+    o_coef = _BODY + 2 * d + m + n_rules
+    width = N_GROUP * n_rules
+    for i in range(n):
+        lin_a[i] = 0.0
+        lin_b[i] = 0.0
+    for k in range(d + 1):
+        za = z_a if k == k_a else z[k]
+        zb = z_b if k == k_b else z[k]
+        row = pk[o_coef + k * width : o_coef + k * width + n]
+        for i in range(n):
+            lin_a[i] += row[i] * za
+            lin_b[i] += row[i] * zb
+
+
+@njit_cached(inline="always")
+def _weighted(phi: np.ndarray, lin: np.ndarray, n_rules: int, n_models: int, out: np.ndarray, slot: int) -> None:
+    """The strength-weighted sums of the rules' linear functions of each model into ``out[slot + model]``."""
+    for mm in range(n_models):
+        y = 0.0
+        for r in range(n_rules):
+            if phi[r] != 0.0:
+                y += phi[r] * lin[mm * n_rules + r]
+        out[slot + mm] = y
+
+
+@njit_cached(inline="always")
+def lon_coefficients(pk: np.ndarray, lon: np.ndarray, hd: float, dd: float, damping: bool, work: np.ndarray,
+                     coef: np.ndarray) -> None:
+    """C_X, C_Z, C_m into columns 0, 2, 4 of the plant's coefficient rows ``coef`` at the raw longitudinal
+    inputs ``lon`` (α_t, α̇_t = 0, q, k₁, β_t, δ_e, M, p, q̄): row 0 (α̇_t = 0), row 1 (α̇_t = ``hd``), row 2 = row 0
+    (β̇_t is not an input), and with ``damping`` rows 3, 4: C_X, C_Z at α_t ± ``dd``.
+
+    ``pk`` is :func:`pack_group`'s buffer; ``work`` rows 0-4 are scratch of width ≥ d + 1, 3 R and R + m.
+    """
+    d, n_rules = int(pk[_D]), int(pk[_R])
+    z, phi, lin, lin_var, res = work[0], work[1], work[2], work[3], work[4]
+    z[0] = 1.0
+    for k in range(d):
+        z[k + 1] = (lon[k] - pk[_BODY + k]) / pk[_BODY + d + k]
+    z_rate = (hd - pk[_BODY + 1]) / pk[_BODY + d + 1]  # α̇_t = h: input 1
+    _strengths(z[1], pk, phi)
+    _linear(pk, z, -1, 0.0, 2, z_rate, N_GROUP * n_rules, lin, lin_var)
+    _weighted(phi, lin, n_rules, N_GROUP, res, 0)
+    _weighted(phi, lin_var, n_rules, N_GROUP, res, N_GROUP)
+    for mm in range(N_GROUP):
+        coef[0, 2 * mm], coef[1, 2 * mm], coef[2, 2 * mm] = res[mm], res[N_GROUP + mm], res[mm]
+    if damping:  # C_X, C_Z (the first 2 R linear functions) at α_t + δ and α_t - δ
+        zp = (lon[0] + dd - pk[_BODY]) / pk[_BODY + d]
+        zm = (lon[0] - dd - pk[_BODY]) / pk[_BODY + d]
+        _linear(pk, z, 1, zp, 1, zm, 2 * n_rules, lin, lin_var)
+        _strengths(zp, pk, phi)
+        _weighted(phi, lin, n_rules, 2, res, 0)
+        _strengths(zm, pk, phi)
+        _weighted(phi, lin_var, n_rules, 2, res, 2)
+        coef[3, 0], coef[3, 2], coef[4, 0], coef[4, 2] = res[0], res[1], res[2], res[3]
+
+
+@njit_cached(inline="always")
+def lat_coefficients(pk: np.ndarray, lat: np.ndarray, hd: float, dd: float, damping: bool, work: np.ndarray,
+                     coef: np.ndarray) -> None:
+    """C_Y, C_l, C_n into columns 1, 3, 5 of ``coef`` at the raw lateral inputs ``lat`` (α_t, β_t, φ, p, r, k₂,
+    δ_a, δ_r, M, α̇_t = 0, β̇_t = 0): row 0, row 1 (α̇_t = ``hd``), row 2 (β̇_t = ``hd``), and with ``damping``
+    rows 5, 6: C_Y at β_t ± ``dd``. All share the strengths of row 0 (β_t is not a premise input).
+
+    ``pk`` is :func:`pack_group`'s buffer of the lateral group; ``work`` as :func:`lon_coefficients`'.
+    """
+    d, n_rules = int(pk[_D]), int(pk[_R])
+    z, phi, lin, lin_var, res = work[0], work[1], work[2], work[3], work[4]
+    z[0] = 1.0
+    for k in range(d):
+        z[k + 1] = (lat[k] - pk[_BODY + k]) / pk[_BODY + d + k]
+    z_ad = (hd - pk[_BODY + 9]) / pk[_BODY + d + 9]  # α̇_t = h: input 9
+    z_bd = (hd - pk[_BODY + 10]) / pk[_BODY + d + 10]  # β̇_t = h: input 10
+    _strengths(z[1], pk, phi)
+    _linear(pk, z, -1, 0.0, 10, z_ad, N_GROUP * n_rules, lin, lin_var)
+    _weighted(phi, lin, n_rules, N_GROUP, res, 0)
+    _weighted(phi, lin_var, n_rules, N_GROUP, res, N_GROUP)
+    for mm in range(N_GROUP):
+        coef[0, 2 * mm + 1], coef[1, 2 * mm + 1] = res[mm], res[N_GROUP + mm]
+    zp = (lat[1] + dd - pk[_BODY + 1]) / pk[_BODY + d + 1]  # β_t + δ: input 1
+    _linear(pk, z, 11, z_bd, 2, zp, N_GROUP * n_rules, lin, lin_var)
+    _weighted(phi, lin, n_rules, N_GROUP, res, 0)
+    for mm in range(N_GROUP):
+        coef[2, 2 * mm + 1] = res[mm]
+    if damping:
+        zm = (lat[1] - dd - pk[_BODY + 1]) / pk[_BODY + d + 1]  # β_t - δ
+        _weighted(phi, lin_var, n_rules, 1, res, 0)
+        coef[5, 1] = res[0]
+        _linear(pk, z, 2, zm, 2, zm, n_rules, lin, lin_var)
+        _weighted(phi, lin, n_rules, 1, res, 0)
+        coef[6, 1] = res[0]
