@@ -111,8 +111,13 @@ class EnvBuffers:
 
     def rows(self, lo: int, hi: int, phase: int) -> None:
         """:func:`turbenv.envs.stepper.rows` of rows ``lo..hi-1`` under :attr:`actions`."""
-        S.rows(lo, hi, phase, self.actions, self.st, self.tables, self.extra, self.prm, self.ecfg, self.atm,
-               self.floats, self.ints, self.obs, self.out, self.work)
+        S.rows(lo, hi, phase, *self.arguments())
+
+    def arguments(self) -> tuple[np.ndarray, ...]:
+        """The array arguments of :func:`turbenv.envs.stepper.rows` after ``lo, hi, phase`` (the buffers as they
+        are now: :meth:`set_wind` may replace ``extra``)."""
+        return (self.actions, self.st, self.tables, self.extra, self.prm, self.ecfg, self.atm, self.floats,
+                self.ints, self.obs, self.out, self.work)
 
     def step_parallel(self, chunk: int) -> None:
         """:func:`turbenv.envs.stepper.step_parallel` of every row."""

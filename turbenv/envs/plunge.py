@@ -45,6 +45,7 @@ from turbenv.envs.stepper import (
     S_THROTTLE,
     S_X,
 )
+from turbenv.envs.stepper import rows as step_rows
 from turbenv.envs.trim import TrimPoint, elevator_power, in_steady_wind, trim_level
 from turbenv.paths import DEFAULT_MODEL, DEFAULT_WIND
 from turbenv.units import RAD_PER_DEG
@@ -199,6 +200,8 @@ class TurbulencePlungeEnv(gym.Env):
         self._chart: LiveChart | None = None
         self.history: dict[str, list[float]] = {}
         self._buffers: EnvBuffers | None = None  # built at the first reset
+        self._action_shape = self.action_space.shape
+        self._step_arguments: tuple = ()
 
     # ------------------------------------------------------------------ gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -206,6 +209,7 @@ class TurbulencePlungeEnv(gym.Env):
         buf = self._buffers = self._buffers or EnvBuffers(self, 1)
         self.scenario, self.wind, self._n_steps = self.draw_wind(self.np_random, options)
         buf.set_wind(0, self.wind, self._n_steps)
+        self._step_arguments = (0, 1, 0, *buf.arguments())
         if not self.compiled:  # a plant stepped outside the compiled step (JSBSim): it gives the start state and aux
             x = in_steady_wind(self.trim.state, float(self.wind.at(0.0)))
             buf.st[0, S_X:S_X + K.N_AUG] = x
@@ -221,11 +225,12 @@ class TurbulencePlungeEnv(gym.Env):
 
     def step(self, action):
         buf = self._buffers
-        if np.shape(action) != self.action_space.shape:
-            raise ValueError(f"action must have shape {self.action_space.shape}, got {np.shape(action)}")
+        if not (type(action) is np.ndarray and action.shape == self._action_shape):
+            if np.shape(action) != self._action_shape:
+                raise ValueError(f"action must have shape {self._action_shape}, got {np.shape(action)}")
         buf.actions[0] = action
         if self.compiled:
-            buf.rows(0, 1, 0)
+            step_rows(*self._step_arguments)
         else:
             self._step_outside(buf)
         values = buf.out[0].tolist()
