@@ -12,8 +12,10 @@ without lateral motion, that plant diverges within seconds, so its figure includ
 
 A decision step is one compiled call (:mod:`turbenv.envs.stepper`): commands, 2 Lawson-RK4 steps of the
 airframe with the actuators in closed form (8 plant evaluations), one evaluation with damping, observation,
-reward, termination and info values. The default variant's breakdown times that call alone, the env's step
-without Gymnasium's wrappers, and the reset (a record's track reused; with added turbulence a track is built).
+reward, termination and info values. The default variant's breakdown times that call alone (and with its row
+skipped: the call and its arguments), the env's step without Gymnasium's wrappers, the reset (a record's track
+reused; with added turbulence a track is built), and one plant evaluation without and with damping in a
+compiled loop.
 """
 
 from __future__ import annotations
@@ -53,9 +55,20 @@ def child(config: str, steps: int, repeats: int) -> None:
 
 def breakdown(env) -> dict[str, float]:
     """Per-call time (µs) of the step's parts and of resets."""
+    from _plant_loop import evaluation_us  # imported here: the Pendulum child stays without numba
+
+    from turbenv.envs import stepper as S
+
     action = np.zeros(env.action_space.shape, dtype=np.float32)
+
+    def skipped() -> None:  # the compiled call with its row skipped: the call and its arguments alone
+        env._buffers.st[0, S.S_SKIP] = 1.0
+        env._buffers.rows(0, 1, 0)
+        env._buffers.st[0, S.S_SKIP] = 0.0
+
     parts = {
         "compiled step alone (stepper.rows)": lambda: env._buffers.rows(0, 1, 0),
+        "  of which the call, its row skipped": skipped,
         "env.step (unwrapped)": lambda: env.step(action),
         "env.reset (record's track reused)": lambda: env.reset(),
         "env.reset with Dryden turbulence": lambda: env.reset(options={"add_turbulence": "dryden"}),
@@ -71,6 +84,9 @@ def breakdown(env) -> dict[str, float]:
                 env.reset()
             fn()
         out[name] = (time.perf_counter() - start) / n * 1e6
+    env.reset(seed=1)
+    out["one plant evaluation (compiled loop)"] = evaluation_us(env, False)
+    out["one plant evaluation with damping"] = evaluation_us(env, True)
     return out
 
 
