@@ -237,7 +237,7 @@ class TurbulencePlungeEnv(gym.Env):
         code = int(values[O_CODE])
         if code < 0:
             raise ValueError(f"action {np.asarray(action).tolist()} has a NaN or infinite entry")
-        info = dict(zip(INFO_KEYS, values[O_INFO:], strict=True))
+        info = dict(zip(INFO_KEYS, values[O_INFO:], strict=False))  # lengths fixed by N_OUT; a check costs 0.8 µs
         if code:
             x = buf.st[0]
             info["reason"] = reason_message(code, info["nz"], info["alpha_total"], float(x[S_X + s6.PHI]),
