@@ -80,7 +80,13 @@ def _memberships(z: float, c: np.ndarray, m: int, kind: int, width: float, out: 
             out[j] = 1.0 - t
             out[j + 1] = t
         return
-    sigma = width * (c[m - 1] - c[0]) / (m - 1)
+    gaussian_memberships(z, c, m, width * (c[m - 1] - c[0]) / (m - 1), out)
+
+
+@njit_cached(always=True, nogil=True, inline="always")
+def gaussian_memberships(z: float, c: np.ndarray, m: int, sigma: float, out: np.ndarray) -> None:
+    """The normalised Gaussian memberships (standard deviation ``sigma``) of ``z`` in the ``m`` MFs centred at
+    ``c[:m]``, into ``out[:m]``: a softmax of ``-(z - c_j)^2 / (2 sigma^2)``, shifted by its largest term."""
     top = -np.inf
     for j in range(m):
         d = (z - c[j]) / sigma

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from turbenv.aero.aerodynamics import FuzzyAerodynamics
-from turbenv.aero.membership import MEMBERSHIP_KINDS
+from turbenv.aero.membership import MEMBERSHIP_KINDS, gaussian_memberships
 from turbenv.dynamics._jit import njit_cached
 
 _D, _M, _R, _SIGMA, _BODY = 0, 1, 2, 3, 4
@@ -59,17 +59,7 @@ def _strengths(za: float, pk: np.ndarray, phi: np.ndarray) -> None:
     o_c = _BODY + 2 * d
     o_rule = o_c + m
     mu = phi[n_rules:]
-    top = -np.inf
-    for j in range(m):
-        e = (za - pk[o_c + j]) / sigma
-        mu[j] = -0.5 * e * e
-        top = max(top, mu[j])
-    total = 0.0
-    for j in range(m):
-        mu[j] = np.exp(mu[j] - top)
-        total += mu[j]
-    for j in range(m):
-        mu[j] /= total
+    gaussian_memberships(za, pk[o_c:o_rule], m, sigma, mu)
     firing = 0.0
     for r in range(n_rules):
         phi[r] = mu[int(pk[o_rule + r])]
@@ -120,6 +110,23 @@ def _weighted(phi: np.ndarray, lin: np.ndarray, n_rules: int, n_models: int, out
 
 
 @njit_cached(inline="always")
+def _rows_at_alpha(pk: np.ndarray, inputs: np.ndarray, k_rate: int, hd: float, work: np.ndarray) -> None:
+    """The group's standardised inputs (``work[0]``), the strengths at α_t (``work[1]``), and its three models at
+    the row itself and with input ``k_rate`` (α̇_t) at ``hd`` (``work[4]``: 0-2 and 3-5); ``work[2:4]`` hold the
+    rules' linear functions."""
+    d, n_rules = int(pk[_D]), int(pk[_R])
+    z, phi, lin, lin_var, res = work[0], work[1], work[2], work[3], work[4]
+    z[0] = 1.0
+    for k in range(d):
+        z[k + 1] = (inputs[k] - pk[_BODY + k]) / pk[_BODY + d + k]
+    z_rate = (hd - pk[_BODY + k_rate]) / pk[_BODY + d + k_rate]
+    _strengths(z[1], pk, phi)
+    _linear(pk, z, -1, 0.0, k_rate + 1, z_rate, N_GROUP * n_rules, lin, lin_var)
+    _weighted(phi, lin, n_rules, N_GROUP, res, 0)
+    _weighted(phi, lin_var, n_rules, N_GROUP, res, N_GROUP)
+
+
+@njit_cached(inline="always")
 def lon_coefficients(pk: np.ndarray, lon: np.ndarray, hd: float, dd: float, damping: bool, work: np.ndarray,
                      coef: np.ndarray) -> None:
     """C_X, C_Z, C_m into columns 0, 2, 4 of the plant's coefficient rows ``coef`` at the raw longitudinal
@@ -130,14 +137,7 @@ def lon_coefficients(pk: np.ndarray, lon: np.ndarray, hd: float, dd: float, damp
     """
     d, n_rules = int(pk[_D]), int(pk[_R])
     z, phi, lin, lin_var, res = work[0], work[1], work[2], work[3], work[4]
-    z[0] = 1.0
-    for k in range(d):
-        z[k + 1] = (lon[k] - pk[_BODY + k]) / pk[_BODY + d + k]
-    z_rate = (hd - pk[_BODY + 1]) / pk[_BODY + d + 1]  # α̇_t = h: input 1
-    _strengths(z[1], pk, phi)
-    _linear(pk, z, -1, 0.0, 2, z_rate, N_GROUP * n_rules, lin, lin_var)
-    _weighted(phi, lin, n_rules, N_GROUP, res, 0)
-    _weighted(phi, lin_var, n_rules, N_GROUP, res, N_GROUP)
+    _rows_at_alpha(pk, lon, 1, hd, work)  # α̇_t: input 1
     for mm in range(N_GROUP):
         coef[0, 2 * mm], coef[1, 2 * mm], coef[2, 2 * mm] = res[mm], res[N_GROUP + mm], res[mm]
     if damping:  # C_X, C_Z (the first 2 R linear functions) at α_t + δ and α_t - δ
@@ -162,15 +162,8 @@ def lat_coefficients(pk: np.ndarray, lat: np.ndarray, hd: float, dd: float, damp
     """
     d, n_rules = int(pk[_D]), int(pk[_R])
     z, phi, lin, lin_var, res = work[0], work[1], work[2], work[3], work[4]
-    z[0] = 1.0
-    for k in range(d):
-        z[k + 1] = (lat[k] - pk[_BODY + k]) / pk[_BODY + d + k]
-    z_ad = (hd - pk[_BODY + 9]) / pk[_BODY + d + 9]  # α̇_t = h: input 9
+    _rows_at_alpha(pk, lat, 9, hd, work)  # α̇_t: input 9
     z_bd = (hd - pk[_BODY + 10]) / pk[_BODY + d + 10]  # β̇_t = h: input 10
-    _strengths(z[1], pk, phi)
-    _linear(pk, z, -1, 0.0, 10, z_ad, N_GROUP * n_rules, lin, lin_var)
-    _weighted(phi, lin, n_rules, N_GROUP, res, 0)
-    _weighted(phi, lin_var, n_rules, N_GROUP, res, N_GROUP)
     for mm in range(N_GROUP):
         coef[0, 2 * mm + 1], coef[1, 2 * mm + 1] = res[mm], res[N_GROUP + mm]
     zp = (lat[1] + dd - pk[_BODY + 1]) / pk[_BODY + d + 1]  # β_t + δ: input 1
