@@ -3,8 +3,10 @@
 One call of :func:`plant_eval` gives the time derivative of the augmented state (the 12 states of
 :mod:`turbenv.dynamics.state` and the five actuator states :data:`ELEV` ... :data:`THRUST`) and writes the air
 data, load factors and integrator coefficients of :data:`AUX_NAMES` into a buffer. The 6-DOF part is the one
-right-hand side, :func:`turbenv.dynamics.eom.sixdof_rhs` (its compiled form); the aerodynamic coefficients are
-the six fuzzy models, evaluated in the same compiled call (:mod:`turbenv.envs.aeropack`).
+right-hand side, :func:`turbenv.dynamics.eom.sixdof_rhs` (its compiled form); the air data are
+:mod:`turbenv.envs.airdata`'s, and the aerodynamic coefficients are the six fuzzy models, evaluated in the same
+compiled call (:mod:`turbenv.envs.alphapack` for the estimator's model class, the generic rows of
+:mod:`turbenv.envs.aeropack` otherwise).
 
 Wind (Eqs. 16-17)
     The wind is vertical, ``W = (0, 0, -w_up)`` north-east-down, given as a C²-cubic of time
