@@ -211,7 +211,7 @@ def _group_rows(floats: np.ndarray, ints: np.ndarray, group: int, inputs: np.nda
         _lat_model(models[2], shared[2], 5, inputs, hd, dd, False, scratch, out, coef)
 
 
-@inline_njit
+@maybe_njit
 def _lon_model(model: tuple, shared: bool, col: int, lon: np.ndarray, hd: float, damping: bool,
                alphas: tuple[float, float], scratch: np.ndarray, out: np.ndarray, coef: np.ndarray) -> None:
     """Column ``col`` of :func:`_coefficients` for a longitudinal model: rows 0-2, and 3-4 (α_t = ``alphas``) with
@@ -223,7 +223,7 @@ def _lon_model(model: tuple, shared: bool, col: int, lon: np.ndarray, hd: float,
         coef[3, col], coef[4, col] = out[2], out[3]
 
 
-@inline_njit
+@maybe_njit
 def _lat_model(model: tuple, shared: bool, col: int, lat: np.ndarray, hd: float, dd: float, damping: bool,
                scratch: np.ndarray, out: np.ndarray, coef: np.ndarray) -> None:
     """Column ``col`` of :func:`_coefficients` for a lateral model: rows 0-2, and 5-6 (β_t ± δ) with ``damping``."""
