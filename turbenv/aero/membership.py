@@ -33,7 +33,8 @@ MEMBERSHIP_KINDS: dict[str, int] = {"triangular": 0, "gaussian": 1}
 GAUSSIAN_WIDTH = 1.0
 """Standard deviation of a Gaussian MF as a fraction of the centre spacing."""
 
-_NO_FIRING = 1e-200  # below this total strength the nearest-rule fallback applies
+NO_FIRING = 1e-200
+"""Below this total rule strength the nearest rule takes the full weight."""
 
 
 def grid_centres(lo: float, hi: float, count: int) -> np.ndarray:
@@ -80,7 +81,13 @@ def _memberships(z: float, c: np.ndarray, m: int, kind: int, width: float, out: 
             out[j] = 1.0 - t
             out[j + 1] = t
         return
-    gaussian_memberships(z, c, m, width * (c[m - 1] - c[0]) / (m - 1), out)
+    gaussian_memberships(z, c, m, gaussian_sigma(width, c, m), out)
+
+
+@njit_cached(always=True, nogil=True, inline="always")
+def gaussian_sigma(width: float, c: np.ndarray, m: int) -> float:
+    """The standard deviation of the Gaussian MFs centred at ``c[:m]`` (m ≥ 2): ``width`` × their spacing."""
+    return width * (c[m - 1] - c[0]) / (m - 1)
 
 
 @njit_cached(always=True, nogil=True, inline="always")
@@ -117,7 +124,7 @@ def row_features(x, mean, scale, premise, centres, counts, kind, width, rules, m
             w *= mu[p, rules[r, p]]
         phi[r] = w
         total += w
-    if total > _NO_FIRING:
+    if total > NO_FIRING:
         for r in range(rules.shape[0]):
             phi[r] /= total
         return

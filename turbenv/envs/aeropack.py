@@ -87,7 +87,10 @@ def pack_models(aero: FuzzyAerodynamics) -> tuple[np.ndarray, np.ndarray]:
             ints.append(np.ravel(arr).astype(np.int64))
             n_int += arr.size
     for g in (LON, LAT):
-        group = pack_group(aero, PACK_ORDER[3 * g : 3 * g + 3])
+        headers = ints[0]
+        if not (headers[(3 * g + 1) * HEADER + _SHARED] and headers[(3 * g + 2) * HEADER + _SHARED]):
+            continue  # the group's models do not share one premise grid
+        group = pack_group([_kernel_arguments(aero.models[name]) for name in PACK_ORDER[3 * g : 3 * g + 3]])
         if group is not None:
             ints[0][_GROUPS + g] = n_float
             floats.append(group)
@@ -136,7 +139,7 @@ def model_rows(model: tuple, x: np.ndarray, shared: bool, ks: tuple[int, int, in
 
     ``out[0]`` is the output at ``x``, ``out[1 + i]`` (i < n) the output with input ``ks[i]`` set to
     ``values[i]`` (:func:`turbenv.aero.membership.output_varied`: rule strengths shared unless the input is a
-    premise input). ``model`` is one entry of :func:`unpack_models`; ``work`` rows 0-3 hold ``z1 = [1, z]``,
+    premise input). ``model`` is one entry of :func:`unpack_group`'s models; ``work`` rows 0-3 hold ``z1 = [1, z]``,
     the strengths and their varied copies, rows 4.. the memberships (sizes: :func:`work_sizes`). With
     ``shared``, rows 0-1 already hold the features of ``x`` (the previous model of the group evaluated it).
     """
@@ -153,7 +156,7 @@ def model_rows(model: tuple, x: np.ndarray, shared: bool, ks: tuple[int, int, in
 @maybe_njit
 def work_sizes(ints: np.ndarray) -> tuple[int, int]:
     """``(width, rows)`` of the work array of :func:`model_rows` and of
-    :func:`turbenv.envs.lonpack.lon_coefficients` for every packed model (width ≥ d + 1, 3 × rules,
+    :func:`turbenv.envs.alphapack.lon_coefficients` for every packed model (width ≥ d + 1, 3 × rules,
     rules + MFs per input; 5 rows and one per premise input)."""
     width, n_premise = 4, 1
     for m in range(N_MODELS):

@@ -24,29 +24,25 @@ from __future__ import annotations
 
 import numpy as np
 
-from turbenv.aero.aerodynamics import FuzzyAerodynamics
-from turbenv.aero.membership import MEMBERSHIP_KINDS, gaussian_memberships
+from turbenv.aero.membership import MEMBERSHIP_KINDS, NO_FIRING, gaussian_memberships, gaussian_sigma
 from turbenv.dynamics._jit import njit_cached
 
 _D, _M, _R, _SIGMA, _BODY = 0, 1, 2, 3, 4
-_NO_FIRING = 1e-200  # as turbenv.aero.membership: below this total strength the nearest rule takes it all
 N_GROUP = 3
 """Models in a buffer."""
 
 
-def pack_group(aero: FuzzyAerodynamics, names: tuple[str, str, str]) -> np.ndarray | None:
-    """The flat buffer of the three models ``names`` of ``aero`` (C_X, C_Z, C_m or C_Y, C_l, C_n), or None where
-    they are not of the class evaluated here (one Gaussian premise input, the first (α_t), with at least two
-    MFs; the same inputs' standardisation and premise grid)."""
-    args = [aero.models[name]._args for name in names]
+def pack_group(args: list[tuple]) -> np.ndarray | None:
+    """The flat buffer of a group of three models (C_X, C_Z, C_m or C_Y, C_l, C_n) given their kernel
+    arguments (``FuzzyModel._args``, whose standardisation and premise grid the caller has checked are the
+    same), or None where they are not of the class evaluated here: one Gaussian premise input, the first
+    (α_t), with at least two MFs."""
     mean, scale, premise, centres, counts, kind, width, rules, _ = args[0]
-    same = all(np.array_equal(u, v) for other in args[1:] for u, v in zip(args[0][:-1], other[:-1], strict=True))
-    if not same or premise.size != 1 or premise[0] != 0 or kind != MEMBERSHIP_KINDS["gaussian"] or counts[0] < 2:
+    if premise.size != 1 or premise[0] != 0 or kind != MEMBERSHIP_KINDS["gaussian"] or counts[0] < 2:
         return None
     m = int(counts[0])
     c = centres[0, :m]
-    sigma = width * (c[m - 1] - c[0]) / (m - 1)  # as turbenv.aero.membership._memberships
-    head = np.array([mean.size, m, rules.shape[0], sigma], dtype=np.float64)
+    head = np.array([mean.size, m, rules.shape[0], gaussian_sigma(width, c, m)], dtype=np.float64)
     coefs = np.stack([a[-1] for a in args])  # (model, rule, input) -> (input, model, rule)
     return np.concatenate([head, mean, scale, c, rules[:, 0].astype(np.float64), coefs.transpose(2, 0, 1).ravel()])
 
@@ -64,7 +60,7 @@ def _strengths(za: float, pk: np.ndarray, phi: np.ndarray) -> None:
     for r in range(n_rules):
         phi[r] = mu[int(pk[o_rule + r])]
         firing += phi[r]
-    if firing > _NO_FIRING:
+    if firing > NO_FIRING:
         for r in range(n_rules):
             phi[r] /= firing
         return

@@ -225,9 +225,9 @@ class TurbulencePlungeEnv(gym.Env):
 
     def step(self, action):
         buf = self._buffers
-        if not (type(action) is np.ndarray and action.shape == self._action_shape):
-            if np.shape(action) != self._action_shape:
-                raise ValueError(f"action must have shape {self._action_shape}, got {np.shape(action)}")
+        well_formed = type(action) is np.ndarray and action.shape == self._action_shape  # skips np.shape
+        if not well_formed and np.shape(action) != self._action_shape:
+            raise ValueError(f"action must have shape {self._action_shape}, got {np.shape(action)}")
         buf.actions[0] = action
         if self.compiled:
             step_rows(*self._step_arguments)
