@@ -12,16 +12,19 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import turbenv  # noqa: F401  (registers the env)
+from turbenv import fit_aero, load_aircraft, read_fdr
 from turbenv.aero.aerodynamics import FuzzyAerodynamics
+from turbenv.aero.membership import evaluate
 from turbenv.envs import PLUNGE_ID
 from turbenv.envs import kernel as K
 from turbenv.envs.aeropack import packed_groups
+from turbenv.envs.alphapack import restandardise
 from turbenv.envs.flight import Flight
 from turbenv.envs.plant import AircraftPlant, PlantConfig
 from turbenv.envs.plunge import TurbulencePlungeEnv
 from turbenv.envs.scenario import WindTrack
 from turbenv.envs.stepper import INFO_KEYS, actuator_position
-from turbenv.paths import DEFAULT_MODEL, DEFAULT_WIND
+from turbenv.paths import DEFAULT_FLIGHT, DEFAULT_MODEL, DEFAULT_WIND
 
 
 @pytest.fixture(scope="module")
@@ -29,9 +32,21 @@ def aero() -> FuzzyAerodynamics:
     return FuzzyAerodynamics.load(DEFAULT_MODEL)
 
 
+@pytest.fixture(scope="module")
+def refitted() -> FuzzyAerodynamics:
+    """The shipped flight's quasi-steady models as ``turbenv fit-aero --quasi-steady`` fits them."""
+    return fit_aero(read_fdr(DEFAULT_FLIGHT / "fdr.csv"), load_aircraft(DEFAULT_FLIGHT / "aircraft.json"),
+                    quasi_steady=True)
+
+
 @pytest.mark.parametrize("lateral", [False, True])
+@pytest.mark.parametrize("which", ["shipped", "refitted"])
 def test_fused_model_rows_agree_with_the_generic_ones_on_random_states(aero: FuzzyAerodynamics,
+                                                                       refitted: FuzzyAerodynamics, which: str,
                                                                        lateral: bool) -> None:
+    """The shipped models share one standardisation per group; a refit of the shipped flight fits C_m on
+    weighted rows, so its group's buffer holds C_m restandardised onto C_X's inputs."""
+    aero = aero if which == "shipped" else refitted
     fused = AircraftPlant(aero, PlantConfig(lateral=lateral))
     generic = AircraftPlant(aero, PlantConfig(lateral=lateral, fused=False))
     assert fused.prm[K.P_FUSED] == 1.0 and generic.prm[K.P_FUSED] == 0.0
@@ -51,7 +66,27 @@ def test_fused_model_rows_agree_with_the_generic_ones_on_random_states(aero: Fuz
         dx_g, aux_g = generic.evaluate(t, x, cmd, wind, damping=True)
         scale = np.maximum(np.abs(np.concatenate([dx_g, aux_g])), 1.0)
         worst = max(worst, float(np.max(np.abs(np.concatenate([dx_f - dx_g, aux_f - aux_g])) / scale)))
-    assert worst == 0.0  # the same arithmetic, operation for operation
+    if which == "shipped":
+        assert worst == 0.0  # the same arithmetic, operation for operation
+    else:
+        assert 0.0 < worst <= 1e-14  # the restandardised C_m differs by round-off
+
+
+def test_restandardised_models_give_the_same_outputs(refitted: FuzzyAerodynamics) -> None:
+    cx, cm = refitted.models["CX"], refitted.models["Cm"]
+    assert restandardise(cx._args, cx._args) is not None
+    assert all(np.array_equal(u, v) for u, v in zip(restandardise(cx._args, cx._args), cx._args, strict=True))
+    moved = restandardise(cm._args, cx._args)
+    assert moved is not None and moved[0] is cx._args[0]
+    rng = np.random.default_rng(5)
+    mean, scale, centres = cx._args[0][0], cx._args[1][0], cx._args[3]
+    lo, hi = np.min(centres) * scale + mean, np.max(centres) * scale + mean
+    X = np.tile(cm._args[0], (500, 1)) + rng.normal(0.0, 1.0, (500, cm._args[0].size)) * cm._args[1]
+    X[:, 0] = rng.uniform(lo - 0.02, hi + 0.02, 500)
+    assert np.allclose(evaluate(X, *moved), cm.predict(X), rtol=1e-12, atol=1e-14)
+    shifted = list(cx._args)
+    shifted[3] = shifted[3] + 0.01  # another premise grid: not the same model on C_X's inputs
+    assert restandardise(cm._args, tuple(shifted)) is None
 
 
 @pytest.mark.parametrize(("d0", "cmd", "tau", "rate"), [(0.0, 0.3, 0.05, 0.7), (0.2, -0.3, 0.05, 0.7),

@@ -25,7 +25,7 @@ from turbenv.aero.aerodynamics import COEFFICIENTS, FuzzyAerodynamics
 from turbenv.aero.fuzzy import FuzzyModel
 from turbenv.aero.membership import evaluate, output_varied, row_features, row_output
 from turbenv.dynamics._jit import F, maybe_njit, njit_cached
-from turbenv.envs.alphapack import pack_group
+from turbenv.envs.alphapack import pack_group, restandardise
 
 
 def inline_njit(func: F) -> F:
@@ -63,6 +63,17 @@ def _same_features(a: FuzzyModel, b: FuzzyModel) -> bool:
     return all(np.array_equal(u, v) for u, v in zip(_kernel_arguments(a)[:-1], _kernel_arguments(b)[:-1], strict=True))
 
 
+def _group_arguments(aero: FuzzyAerodynamics, g: int) -> list[tuple] | None:
+    """The kernel arguments of group ``g``'s three models, each standardised as the first
+    (:func:`~turbenv.envs.alphapack.restandardise`), or None where their premise grids differ."""
+    first, *others = (_kernel_arguments(aero.models[name]) for name in PACK_ORDER[3 * g : 3 * g + 3])
+    group = [first]
+    for args in others:
+        same = all(np.array_equal(u, v) for u, v in zip(args[:-1], first[:-1], strict=True))
+        group.append(args if same else restandardise(args, first))
+    return None if any(args is None for args in group) else group
+
+
 def pack_models(aero: FuzzyAerodynamics) -> tuple[np.ndarray, np.ndarray]:
     """Pack the six models of ``aero`` into ``(floats, ints)`` (see the module docstring)."""
     floats: list[np.ndarray] = [np.zeros(len(PACK_ORDER))]
@@ -87,10 +98,8 @@ def pack_models(aero: FuzzyAerodynamics) -> tuple[np.ndarray, np.ndarray]:
             ints.append(np.ravel(arr).astype(np.int64))
             n_int += arr.size
     for g in (LON, LAT):
-        headers = ints[0]
-        if not (headers[(3 * g + 1) * HEADER + _SHARED] and headers[(3 * g + 2) * HEADER + _SHARED]):
-            continue  # the group's models do not share one premise grid
-        group = pack_group([_kernel_arguments(aero.models[name]) for name in PACK_ORDER[3 * g : 3 * g + 3]])
+        group = _group_arguments(aero, g)
+        group = None if group is None else pack_group(group)
         if group is not None:
             ints[0][_GROUPS + g] = n_float
             floats.append(group)

@@ -13,7 +13,9 @@ more than the arithmetic).
 The arithmetic is that of :func:`turbenv.aero.membership.row_features`,
 :func:`~turbenv.aero.membership.row_output` and :func:`~turbenv.aero.membership.output_varied`, operation for
 operation (each rule's linear function summed in input order, the strengths normalised as there), so the result
-is the generic path's to the last bit; ``tests/test_env_stepper.py`` checks that on random states.
+is the generic path's to the last bit; ``tests/test_env_stepper.py`` checks that on random states. A model of the
+group that standardises its inputs otherwise (C_m fitted on weighted rows) but has the same premise grid in raw
+α_t is first rewritten onto the group's standardisation (:func:`restandardise`), which moves it by round-off.
 
 Layout of a buffer: ``[d, m, R, σ]``, then the inputs' means (d) and scales (d), the MF centres (m), the MF of
 each rule (R), and the three models' coefficients ordered ``(d + 1, model, R)`` (input-major, so that one pass
@@ -32,11 +34,45 @@ N_GROUP = 3
 """Models in a buffer."""
 
 
+GRID_TOLERANCE = 1e-9
+"""How far, as a fraction of the MF spacing, a model's premise grid may lie from its group's first model's and
+still be taken as the same grid (:func:`restandardise`)."""
+
+
+def restandardise(args: tuple, target: tuple) -> tuple | None:
+    """The kernel arguments (``FuzzyModel._args``) of the model ``args``, rewritten to standardise its inputs
+    with ``target``'s mean and scale, or None where its premise grid is not ``target``'s in raw units.
+
+    A model fitted on weighted rows (C_m, weighted by the local reliability of q) standardises with weighted
+    moments, so its standardised centres differ from its group's although they sit at the same raw α_t. With
+    z = a z' + b (a = s'/s, b = (m' - m)/s) every rule's linear function θ · [1, z] is θ' · [1, z'] with
+    θ'_k = a_k θ_k and θ'_0 = θ_0 + Σ b_k θ_k, and the Gaussian MFs are the same functions of α_t on the
+    mapped centres (the spacing, hence σ, scales by the same a). The output is the same to round-off."""
+    mean, scale, premise, centres, counts, kind, width, rules, coef = args
+    t_mean, t_scale, t_premise, t_centres, t_counts, t_kind, t_width, t_rules, _ = target
+    if not (np.array_equal(premise, t_premise) and np.array_equal(counts, t_counts) and kind == t_kind
+            and width == t_width and np.array_equal(rules, t_rules) and mean.shape == t_mean.shape):
+        return None
+    a = t_scale / scale
+    b = (t_mean - mean) / scale
+    mapped = (centres - b[premise][:, None]) / a[premise][:, None]
+    for i in range(premise.size):
+        m = int(counts[i])
+        spacing = (t_centres[i, m - 1] - t_centres[i, 0]) / max(m - 1, 1)
+        if not np.all(np.abs(mapped[i, :m] - t_centres[i, :m]) <= GRID_TOLERANCE * abs(spacing)):
+            return None
+    body = coef[:, 1:]
+    new = np.empty_like(coef)
+    new[:, 0] = coef[:, 0] + body @ b
+    new[:, 1:] = body * a
+    return t_mean, t_scale, t_premise, t_centres, t_counts, t_kind, t_width, t_rules, new
+
+
 def pack_group(args: list[tuple]) -> np.ndarray | None:
     """The flat buffer of a group of three models (C_X, C_Z, C_m or C_Y, C_l, C_n) given their kernel
-    arguments (``FuzzyModel._args``, whose standardisation and premise grid the caller has checked are the
-    same), or None where they are not of the class evaluated here: one Gaussian premise input, the first
-    (α_t), with at least two MFs."""
+    arguments (``FuzzyModel._args``, whose standardisation and premise grid the caller has made the same,
+    :func:`restandardise`), or None where they are not of the class evaluated here: one Gaussian premise
+    input, the first (α_t), with at least two MFs."""
     mean, scale, premise, centres, counts, kind, width, rules, _ = args[0]
     if premise.size != 1 or premise[0] != 0 or kind != MEMBERSHIP_KINDS["gaussian"] or counts[0] < 2:
         return None
