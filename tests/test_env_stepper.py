@@ -3,6 +3,7 @@ against each other, cheap resets, the named interface and video recording."""
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
@@ -20,10 +21,12 @@ from turbenv.envs import kernel as K
 from turbenv.envs.aeropack import packed_groups
 from turbenv.envs.alphapack import restandardise
 from turbenv.envs.flight import Flight
+from turbenv.envs.linearize import linearize, phugoid
 from turbenv.envs.plant import AircraftPlant, PlantConfig
 from turbenv.envs.plunge import TurbulencePlungeEnv
 from turbenv.envs.scenario import WindTrack
 from turbenv.envs.stepper import INFO_KEYS, actuator_position
+from turbenv.errors import ModelWarning
 from turbenv.paths import DEFAULT_FLIGHT, DEFAULT_MODEL, DEFAULT_WIND
 
 
@@ -39,6 +42,7 @@ def refitted() -> FuzzyAerodynamics:
                     quasi_steady=True)
 
 
+@pytest.mark.filterwarnings("ignore::turbenv.errors.ModelWarning")  # the refit's phugoid: tested below
 @pytest.mark.parametrize("lateral", [False, True])
 @pytest.mark.parametrize("which", ["shipped", "refitted"])
 def test_fused_model_rows_agree_with_the_generic_ones_on_random_states(aero: FuzzyAerodynamics,
@@ -70,6 +74,19 @@ def test_fused_model_rows_agree_with_the_generic_ones_on_random_states(aero: Fuz
         assert worst == 0.0  # the same arithmetic, operation for operation
     else:
         assert 0.0 < worst <= 1e-14  # the restandardised C_m differs by round-off
+
+
+def test_a_divergent_phugoid_is_said_and_the_shipped_one_is_not(aero: FuzzyAerodynamics,
+                                                                 refitted: FuzzyAerodynamics) -> None:
+    """The refit's speed derivatives make its phugoid double in under a minute; the shipped model's is close to
+    neutral, as JSBSim's 737 (which the flight was flown on) is."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ModelWarning)
+        shipped = TurbulencePlungeEnv(model=aero)
+    wn, zeta = phugoid(linearize(shipped)[0])
+    assert 0.05 < wn < 0.08 and -0.05 < zeta < 0.05
+    with pytest.warns(ModelWarning, match=r"phugoid diverges \(damping ratio -0\.\d+.*doubling in \d+ s"):
+        TurbulencePlungeEnv(model=refitted)
 
 
 def test_restandardised_models_give_the_same_outputs(refitted: FuzzyAerodynamics) -> None:

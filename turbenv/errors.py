@@ -53,3 +53,8 @@ class InputError(ValueError):
 
 class TurbenvWarning(UserWarning):
     """A recoverable defect that turbenv repaired (the message says what was done)."""
+
+
+class ModelWarning(UserWarning):
+    """A fitted model that the env can fly, but whose behaviour the record did not pin down (the message says
+    which and why)."""

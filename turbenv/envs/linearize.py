@@ -91,17 +91,59 @@ def linearize(system: Any, trim: TrimPoint | None = None) -> tuple[np.ndarray, n
     return A, B, list(STATE_NAMES), input_names
 
 
-def short_period(A: np.ndarray) -> tuple[float, float]:
-    """Natural frequency (rad/s) and damping ratio of the short-period mode of ``A``.
+LONGITUDINAL: tuple[str, ...] = ("V", "alpha_m", "q", "theta", "z_e")
+"""The longitudinal rigid-body states whose block of ``A`` holds the short-period and phugoid modes."""
 
-    The mode is the complex pair of the longitudinal rigid-body block (V, α, q, θ, z_e) with the highest
-    frequency; raises ValueError if that block has no complex pair.
-    """
-    idx = [0, 1, 4, 6, 11]
+
+def _oscillatory_pairs(A: np.ndarray) -> np.ndarray:
+    """The upper eigenvalues of the complex pairs of the longitudinal block of ``A`` (:data:`LONGITUDINAL`)."""
+    idx = [STATE_NAMES.index(name) for name in LONGITUDINAL]
     eig = np.linalg.eigvals(A[np.ix_(idx, idx)])
     pairs = eig[eig.imag > 1e-9]
     if pairs.size == 0:
         raise ValueError(f"the longitudinal block has no oscillatory mode (eigenvalues {eig})")
+    return pairs
+
+
+def short_period(A: np.ndarray) -> tuple[float, float]:
+    """Natural frequency (rad/s) and damping ratio of the short-period mode of ``A``.
+
+    The mode is the complex pair of the longitudinal rigid-body block (:data:`LONGITUDINAL`) with the highest
+    frequency; raises ValueError if that block has no complex pair.
+    """
+    pairs = _oscillatory_pairs(A)
     lam = pairs[np.argmax(np.abs(pairs))]
     wn = float(abs(lam))
     return wn, float(-lam.real / wn)
+
+
+def phugoid(A: np.ndarray) -> tuple[float, float] | None:
+    """Natural frequency (rad/s) and damping ratio of the phugoid of ``A``: the lowest-frequency complex pair of
+    the longitudinal block when it has two (else None: the slow modes are real)."""
+    pairs = _oscillatory_pairs(A)
+    if pairs.size < 2:
+        return None
+    lam = pairs[np.argmin(np.abs(pairs))]
+    wn = float(abs(lam))
+    return wn, float(-lam.real / wn)
+
+
+PHUGOID_MIN_DOUBLING_S = 55.0
+"""The shortest time to double of a divergent phugoid that MIL-F-8785C accepts (Level 3, s)."""
+
+
+def phugoid_warning(A: np.ndarray) -> str | None:
+    """A sentence saying that the phugoid of ``A`` diverges faster than :data:`PHUGOID_MIN_DOUBLING_S` allows,
+    or None where it does not (or there is no oscillatory phugoid)."""
+    mode = phugoid(A)
+    if mode is None or mode[1] >= 0.0:
+        return None
+    wn, zeta = mode
+    doubling = float(np.log(2.0) / (-zeta * wn))
+    if doubling >= PHUGOID_MIN_DOUBLING_S:
+        return None
+    period = 2 * np.pi / (wn * np.sqrt(1 - zeta**2))
+    return (f"the model's phugoid diverges (damping ratio {zeta:.3f}, period {period:.0f} s, amplitude doubling in "
+            f"{doubling:.0f} s; MIL-F-8785C accepts no less than "
+            f"{PHUGOID_MIN_DOUBLING_S:.0f} s): its speed derivatives (C_X in Mach and q̄, the thrust scale) are likely "
+            "not identified by the record, so altitude and airspeed over minutes are the model's, not the aircraft's")

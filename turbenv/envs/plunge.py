@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -18,6 +19,7 @@ from turbenv.envs.buffers import EnvBuffers
 from turbenv.envs.channels import make_channels
 from turbenv.envs.config import EnvConfig
 from turbenv.envs.flight import Flight
+from turbenv.envs.linearize import linearize, phugoid_warning
 from turbenv.envs.plant import AircraftPlant, PlantConfig
 from turbenv.envs.reward import FT, reason_message
 from turbenv.envs.scenario import (
@@ -47,6 +49,7 @@ from turbenv.envs.stepper import (
 )
 from turbenv.envs.stepper import rows as step_rows
 from turbenv.envs.trim import TrimPoint, elevator_power, in_steady_wind, trim_level
+from turbenv.errors import ModelWarning
 from turbenv.paths import DEFAULT_MODEL, DEFAULT_WIND
 from turbenv.units import RAD_PER_DEG
 
@@ -141,6 +144,10 @@ class TurbulencePlungeEnv(gym.Env):
     (False: symmetric flight, the lateral models unused), ``plant_config`` (actuators). ``plant_factory``
     flies another plant at the fuzzy model's trim condition (:data:`PlantFactory`; the JSBSim env's).
 
+    A model whose elevator pitches the wrong way or not at all at the trim raises ValueError; one whose phugoid
+    doubles in amplitude faster than MIL-F-8785C's Level 3 allows (55 s) is flown with a
+    :class:`turbenv.errors.ModelWarning` (:func:`turbenv.envs.linearize.phugoid_warning`).
+
     ``info`` holds ``time_s``, ``nz`` (g), ``altitude_m``, ``wind_up`` (m/s), ``alpha_total``, ``alpha_m``,
     ``theta`` (rad), ``airspeed`` (m/s), the five actuator positions ``elevator_rad``, ``aileron_rad``, ``dlc``,
     ``spoiler``, ``thrust_n`` (N), the ``throttle`` setting (0..1) and, on termination, ``reason``
@@ -171,6 +178,9 @@ class TurbulencePlungeEnv(gym.Env):
                              "at trim; trailing edge down must pitch the nose down): were its models fitted on a "
                              "record whose elevator hardly moved? (`turbenv fit-aero --jackknife` says whether the "
                              "record identifies C_mδe)")
+        divergent = phugoid_warning(linearize(self.model_plant, self.model_trim)[0])
+        if divergent is not None:
+            warnings.warn(divergent, ModelWarning, stacklevel=2)
         # the plant flown: the fuzzy model's own, or another one at its trim condition (JSBSim's)
         self.plant, self.trim = ((self.model_plant, self.model_trim) if plant_factory is None
                                  else plant_factory(self.model_plant, self.model_trim, config))
