@@ -1,9 +1,10 @@
 """Benchmark: steps per second of ``turbenv/TurbulencePlunge-v0`` against ``Pendulum-v1``, both via gymnasium.make.
 
-Run ``python benchmarks/bench_env.py [--steps N] [--repeats R]``. Every env runs the same loop: uniformly random
-actions drawn up front from its action space (seed 0), reset when an episode ends (the resets are timed too),
-the best of R runs after a warm-up run (which also compiles the step, or loads it from numba's cache). Each
-configuration runs in its own interpreter, which reports its peak resident memory.
+Run ``python benchmarks/bench_env.py [--steps N] [--repeats R] [--model MODEL.json]`` (``--model``: a model
+file of ``turbenv fit-aero`` instead of the shipped one, for every turbenv variant). Every env runs the same
+loop: uniformly random actions drawn up front from its action space (seed 0), reset when an episode ends (the
+resets are timed too), the best of R runs after a warm-up run (which also compiles the step, or loads it from
+numba's cache). Each configuration runs in its own interpreter, which reports its peak resident memory.
 
 Variants: the default env (elevator only, symmetric flight), three channels with a 4-point gust preview, the
 reference integration scheme (``integrator="reference"``, the scheme of earlier versions) and the full 6-DOF
@@ -43,9 +44,11 @@ LABELS = {"default": "TurbulencePlunge-v0 (default)", "preview": "  elevator+dlc
           "reference": "  integrator='reference' (5 steps)", "lateral": "  lateral=True (6-DOF)"}
 
 
-def child(config: str, steps: int, repeats: int) -> None:
-    env = gymnasium.make("Pendulum-v1" if config == "pendulum" else "turbenv/TurbulencePlunge-v0",
-                         **VARIANTS.get(config, {}))
+def child(config: str, steps: int, repeats: int, model: str | None) -> None:
+    if config == "pendulum":
+        env = gymnasium.make("Pendulum-v1")
+    else:
+        env = gymnasium.make("turbenv/TurbulencePlunge-v0", **VARIANTS[config], **({"model": model} if model else {}))
     rate = best_rate(step_loop(env, random_actions(env.action_space, steps)), repeats)
     result = {"steps_per_s": rate}
     if config == "default":
@@ -94,17 +97,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=4000)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--model", default=None, help="A model file instead of the shipped one.")
     parser.add_argument("--child", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
         steps = 10 * args.steps if args.child == "pendulum" else args.steps
-        child(args.child, steps, args.repeats)
+        child(args.child, steps, args.repeats, args.model)
         return
     print(machine_report())
+    model = ["--model", args.model] if args.model else []
+    if args.model:
+        print(f"model: {args.model}")
     pendulum = run_child(__file__, "pendulum", "--steps", str(args.steps), "--repeats", str(args.repeats))
     print(f"{'Pendulum-v1':36s} {pendulum['steps_per_s']:10.0f} steps/s  peak {pendulum['peak_rss_mb']:5.0f} MB")
     for config in VARIANTS:
-        r = run_child(__file__, config, "--steps", str(args.steps), "--repeats", str(args.repeats))
+        r = run_child(__file__, config, "--steps", str(args.steps), "--repeats", str(args.repeats), *model)
         print(f"{LABELS[config]:36s} {r['steps_per_s']:10.0f} steps/s  peak {r['peak_rss_mb']:5.0f} MB  "
               f"({r['steps_per_s'] / pendulum['steps_per_s']:.3f} x Pendulum-v1; target 2 x)")
         for name, us in r.get("breakdown_us", {}).items():
