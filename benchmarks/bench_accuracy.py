@@ -68,7 +68,8 @@ def main() -> None:
                 n = min(nz.size, nz_ref.size)
                 worst[c][0] = max(worst[c][0], float(np.max(np.abs(nz[:n] - nz_ref[:n]))))
                 worst[c][1] = max(worst[c][1], float(np.max(np.abs(alt[:n] - alt_ref[:n]))))
-        print(f"| {integrator} | {substeps} | {4 * substeps + 1} | {worst['stick-fixed'][0]:.2e} | "
+        evaluations = 4 * substeps + (integrator != "exact")  # exact: the first stage is the last step's end
+        print(f"| {integrator} | {substeps} | {evaluations} | {worst['stick-fixed'][0]:.2e} | "
               f"{worst['random'][0]:.2e} | {worst['stick-fixed'][1]:.2e} | {worst['random'][1]:.2e} |")
     print(f"\ntarget for the default: max |dnz| <= {TARGET_G:g} g on random actions")
 

@@ -12,7 +12,8 @@ plant (``lateral=True``; with the shipped model's lateral-directional derivative
 without lateral motion, that plant diverges within seconds, so its figure includes many resets).
 
 A decision step is one compiled call (:mod:`turbenv.envs.stepper`): commands, 2 Lawson-RK4 steps of the
-airframe with the actuators in closed form (8 plant evaluations), one evaluation with damping, observation,
+airframe with the actuators in closed form (7 plant evaluations: the first stage is the previous step's end),
+one evaluation with damping, observation,
 reward, termination and info values. The default variant's breakdown times that call alone (and with its row
 skipped: the call and its arguments), the env's step without Gymnasium's wrappers, the reset (a record's track
 reused; with added turbulence a track is built), and one plant evaluation without and with damping in a

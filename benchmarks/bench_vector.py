@@ -10,7 +10,7 @@ resident memory is reported). The references, measured in the same run by the sa
 single env and ``Pendulum-v1`` through ``gymnasium.make``, and stable-baselines3's ``SubprocVecEnv`` of
 ``--subproc`` single envs (one process each, the usual way to run many envs).
 
-What bounds it: an aircraft-step is one row of the compiled step (:mod:`turbenv.envs.stepper`: 9 plant
+What bounds it: an aircraft-step is one row of the compiled step (:mod:`turbenv.envs.stepper`: 8 plant
 evaluations and the step's arithmetic), then the env's array work (info arrays, autoresets in Python).
 """
 

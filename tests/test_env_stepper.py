@@ -200,3 +200,44 @@ def test_models_outside_the_fused_class_take_the_generic_rows(aero: FuzzyAerodyn
     assert np.array_equal(dx, dx_g) and np.array_equal(aux, aux_g)
     dx_0, _ = AircraftPlant(aero, PlantConfig()).evaluate(3.0, x, env.trim.command, wind, damping=True)
     assert not np.array_equal(dx, dx_0)  # the triangular C_Z is a different model
+
+
+def test_the_kept_first_stage_is_the_one_a_new_evaluation_gives() -> None:
+    """Each step's first stage reuses the rates of the last step's end; forcing a new evaluation instead (as after
+    a state written from outside) flies the same batched episodes to the last bit, autoresets included."""
+    from turbenv.envs import stepper as S
+    from turbenv.envs.plunge_vector import TurbulencePlungeVectorEnv
+
+    def fly(forget: bool) -> tuple[np.ndarray, np.ndarray]:
+        venv = TurbulencePlungeVectorEnv(16, randomize=True)
+        venv.reset(seed=4)
+        rng = np.random.default_rng(2)
+        rewards, states = [], []
+        for _ in range(200):
+            if forget:
+                venv.buffers.st[:, S.S_FKEY] = np.nan
+            _, r, *_ = venv.step(rng.uniform(-1.0, 1.0, (16, 1)).astype(np.float32))
+            rewards.append(r)
+            states.append(venv.buffers.st[:, S.S_X:S.S_X + K.N_AUG].copy())
+        return np.array(rewards), np.array(states)
+
+    kept, new = fly(False), fly(True)
+    assert np.array_equal(kept[0], new[0]) and np.array_equal(kept[1], new[1])
+
+
+def test_a_state_written_from_outside_is_evaluated_anew() -> None:
+    from turbenv.envs import stepper as S
+
+    env = TurbulencePlungeEnv(randomize=False)
+    env.reset(seed=0)
+    env.step(np.zeros(1, dtype=np.float32))
+    row = env._buffers.st[0]
+    assert row[S.S_FKEY] == row[S.S_K] * env.dt  # kept for the next step
+    twin = TurbulencePlungeEnv(randomize=False)
+    twin.reset(seed=0)
+    twin.step(np.zeros(1, dtype=np.float32))
+    row[S.S_X + K.ELEV] += 1e-3  # e.g. a disturbance injected between steps
+    twin._buffers.st[0, S.S_X + K.ELEV] += 1e-3
+    twin._buffers.st[0, S.S_FKEY] = np.nan
+    a = np.full(1, 0.3, dtype=np.float32)
+    assert np.array_equal(env.step(a)[0], twin.step(a)[0])

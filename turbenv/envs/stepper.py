@@ -13,7 +13,8 @@ Integration schemes (``E_SCHEME``)
     with a rate limit, its command held over the step, is a ramp at the rate limit followed by an exponential
     approach), so the integrated state is the airframe's alone, 12 states whose fastest mode is far slower than
     the actuators' 20 s⁻¹; ``E_NAIR`` self-reference Lawson RK4 steps per decision step (Eqs. 20-25, λ_α, λ_β
-    held), the surfaces at each stage's time exact. ``SCHEME_REFERENCE``: the actuators as states of the
+    held), the surfaces at each stage's time exact, the first stage the rates kept from the last step's end.
+    ``SCHEME_REFERENCE``: the actuators as states of the
     integration, ``E_NAIR`` Lawson RK4 steps of the 17-state system (the arithmetic of
     :func:`turbenv.envs.plant.plant_advance`; with 5 steps per decision step this is the scheme of earlier
     versions). ``benchmarks/bench_accuracy.py``
@@ -49,7 +50,11 @@ S_X, S_AUX, S_CMD = 0, K.N_AUG, K.N_AUG + K.N_AUX
 S_THROTTLE = S_CMD + K.N_ACT
 S_K, S_NSTEPS, S_ALT0, S_TRACK, S_T0, S_GAIN, S_PIECES, S_SKIP, S_OK = range(S_THROTTLE + 1, S_THROTTLE + 10)
 S_PREV = S_OK + 1
-N_ST = S_PREV + MAX_CHANNELS
+# the airframe's rates at the end of the last step (the first stage of the next, exact scheme) and what they were
+# evaluated at: time, wind track (episode time of its sample 0, gain, index) and the augmented state
+S_FKEY = S_PREV + MAX_CHANNELS
+S_F = S_FKEY + 4 + K.N_AUG
+N_ST = S_F + 12
 
 # env configuration ecfg
 (E_DT, E_H, E_NAIR, E_SCHEME, E_NCH, E_NPREV, E_WIND_DT, E_THRUST_FULL, E_MAX_STEPS, E_N_FILES) = range(10)
@@ -90,6 +95,8 @@ def actuator_position(d0: float, cmd: float, tau: float, rate: float, s: float) 
     e = cmd - d0
     if e == 0.0:
         return cmd
+    if s == 0.0:  # d0 itself (the lag's form below would round it), as the last step's end evaluated it
+        return d0
     band = rate * tau
     if abs(e) > band:  # at the rate limit until |cmd - δ| = rate τ, then the lag
         sign = 1.0 if e > 0.0 else -1.0
@@ -130,12 +137,40 @@ def _physics(row: np.ndarray, prm: np.ndarray, ecfg: np.ndarray, wind: np.ndarra
     end, into the row; False (the row unchanged) where the result is not finite.
 
     One loop over the evaluations (4 per Lawson-RK4 step, then the one with damping), so that the compiled
-    plant evaluation appears once in the compiled code.
+    plant evaluation appears once in the compiled code. In the exact scheme the first stage is the last step's
+    end, whose airframe rates the row keeps (:func:`_remember_rates`): they do not depend on the new commands,
+    because the actuators' positions are states, so n steps cost 4 n evaluations, the last with damping.
     """
     try:
         return _integrate(row, prm, ecfg, wind, atm, floats, ints, work)
     except Exception:  # numba raises ZeroDivisionError (a zero airspeed): the state is not finite alike
         return False
+
+
+@_compiled
+def _remember_rates(row: np.ndarray, t: float, f: np.ndarray) -> None:
+    """Keep the airframe's rates ``f[:12]`` at time ``t`` and the row's state (the first stage of the next step)."""
+    row[S_FKEY], row[S_FKEY + 1], row[S_FKEY + 2], row[S_FKEY + 3] = t, row[S_T0], row[S_GAIN], row[S_TRACK]
+    for i in range(K.N_AUG):
+        row[S_FKEY + 4 + i] = row[S_X + i]
+    for i in range(12):
+        row[S_F + i] = f[i]
+
+
+@_compiled
+def _remembered_rates(row: np.ndarray, t: float, f: np.ndarray) -> bool:
+    """Whether the kept rates were evaluated at time ``t``, in the row's wind and at its state (bit for bit); if
+    so, they are copied into ``f[:12]``. The airframe's rates depend on nothing else (not on the commands: the
+    actuators' positions are states), so they are the rates a new evaluation would give."""
+    if not (row[S_FKEY] == t and row[S_FKEY + 1] == row[S_T0] and row[S_FKEY + 2] == row[S_GAIN]
+            and row[S_FKEY + 3] == row[S_TRACK]):
+        return False
+    for i in range(K.N_AUG):
+        if row[S_FKEY + 4 + i] != row[S_X + i]:
+            return False
+    for i in range(12):
+        f[i] = row[S_F + i]
+    return True
 
 
 @_compiled
@@ -153,6 +188,7 @@ def _integrate(row: np.ndarray, prm: np.ndarray, ecfg: np.ndarray, wind: np.ndar
     n_int = 12 if exact else K.N_AUG  # the integrated states (exact: the actuators are in closed form)
     point[:] = x
     n_eval = 4 * n_air + 1
+    t_end = (row[S_K] + 1.0) * dt  # the next step's start, bit for bit
     for e in range(n_eval):
         last, stage = e == n_eval - 1, e % 4
         s = dt if last else (e // 4 + _STAGE[stage]) * h
@@ -165,7 +201,9 @@ def _integrate(row: np.ndarray, prm: np.ndarray, ecfg: np.ndarray, wind: np.ndar
                     return False
         elif stage == 0:
             start[:] = point
-        K.plant_eval_into(t + s, point, cmd, prm, wind, t0, wind_dt, gain, atm, floats, ints, last, work, f, aux_new)
+        if not (e == 0 and exact and _remembered_rates(row, t, f)):  # the last step's end: evaluated there
+            K.plant_eval_into(t_end if last else t + s, point, cmd, prm, wind, t0, wind_dt, gain, atm, floats, ints,
+                              last, work, f, aux_new)
         if last:
             break
         for i in range(n_int):
@@ -177,6 +215,7 @@ def _integrate(row: np.ndarray, prm: np.ndarray, ecfg: np.ndarray, wind: np.ndar
             return False
     x[:] = point
     aux[:] = aux_new
+    _remember_rates(row, t_end, f)
     return True
 
 
@@ -333,6 +372,9 @@ def start_rows(mask: np.ndarray, evaluate: bool, st: np.ndarray, tables: np.ndar
             start_in_wind(ecfg[E_TRIM:E_TRIM + K.N_AUG], w0, x)
             K.plant_eval_into(0.0, x, cmd, prm, wind, row[S_T0], ecfg[E_WIND_DT], row[S_GAIN], atm, floats, ints,
                               True, work, work[K.WK_F, :K.N_AUG], aux)
+            _remember_rates(row, 0.0, work[K.WK_F, :K.N_AUG])
+        else:
+            row[S_FKEY] = np.nan  # nothing kept: the first stage is evaluated
         row[S_ALT0] = -x[s6.ZE]
         _observe(row, ecfg, wind, obs[i])
         out[i, :O_INFO] = 0.0
