@@ -17,7 +17,8 @@ one evaluation with damping, observation,
 reward, termination and info values. The default variant's breakdown times that call alone (and with its row
 skipped: the call and its arguments), the env's step without Gymnasium's wrappers, the reset (a record's track
 reused; with added turbulence a track is built), and one plant evaluation without and with damping in a
-compiled loop.
+compiled loop. A no-op env with the same spaces and ``info`` (``_floor.py``) gives the Python a step costs
+whatever its physics, and what the 2 x target leaves for the compiled call.
 """
 
 from __future__ import annotations
@@ -48,6 +49,11 @@ LABELS = {"default": "TurbulencePlunge-v0 (default)", "preview": "  elevator+dlc
 def child(config: str, steps: int, repeats: int, model: str | None) -> None:
     if config == "pendulum":
         env = gymnasium.make("Pendulum-v1")
+    elif config == "floor":
+        from _floor import FLOOR_ID, register_floor
+
+        register_floor()
+        env = gymnasium.make(FLOOR_ID)
     else:
         env = gymnasium.make("turbenv/TurbulencePlunge-v0", **VARIANTS[config], **({"model": model} if model else {}))
     rate = best_rate(step_loop(env, random_actions(env.action_space, steps)), repeats)
@@ -102,7 +108,7 @@ def main() -> None:
     parser.add_argument("--child", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
-        steps = 10 * args.steps if args.child == "pendulum" else args.steps
+        steps = 10 * args.steps if args.child in ("pendulum", "floor") else args.steps
         child(args.child, steps, args.repeats, args.model)
         return
     print(machine_report())
@@ -111,6 +117,10 @@ def main() -> None:
         print(f"model: {args.model}")
     pendulum = run_child(__file__, "pendulum", "--steps", str(args.steps), "--repeats", str(args.repeats))
     print(f"{'Pendulum-v1':36s} {pendulum['steps_per_s']:10.0f} steps/s  peak {pendulum['peak_rss_mb']:5.0f} MB")
+    floor = run_child(__file__, "floor", "--steps", str(args.steps), "--repeats", str(args.repeats))
+    budget = 1e6 / (2.0 * pendulum["steps_per_s"]) - 1e6 / floor["steps_per_s"]
+    print(f"{'  no-op env, same spaces and info':36s} {floor['steps_per_s']:10.0f} steps/s  "
+          f"({1e6 / floor['steps_per_s']:.1f} µs a step; 2 x Pendulum-v1 leaves {budget:.1f} µs for the physics)")
     for config in VARIANTS:
         r = run_child(__file__, config, "--steps", str(args.steps), "--repeats", str(args.repeats), *model)
         print(f"{LABELS[config]:36s} {r['steps_per_s']:10.0f} steps/s  peak {r['peak_rss_mb']:5.0f} MB  "
