@@ -13,12 +13,12 @@ without lateral motion, that plant diverges within seconds, so its figure includ
 
 A decision step is one compiled call (:mod:`turbenv.envs.stepper`): commands, 2 Lawson-RK4 steps of the
 airframe with the actuators in closed form (7 plant evaluations: the first stage is the previous step's end),
-one evaluation with damping, observation,
-reward, termination and info values. The default variant's breakdown times that call alone (and with its row
-skipped: the call and its arguments), the env's step without Gymnasium's wrappers, the reset (a record's track
-reused; with added turbulence a track is built), and one plant evaluation without and with damping in a
-compiled loop. A no-op env with the same spaces and ``info`` (``_floor.py``) gives the Python a step costs
-whatever its physics, and what the 2 x target leaves for the compiled call.
+one evaluation with damping, observation, reward, termination and info values. The default variant's
+breakdown times that call alone (and with its row skipped: the call and its arguments), the env's step
+without Gymnasium's wrappers, the reset (a record's track reused; with added turbulence a track is built),
+and one plant evaluation without and with damping in a compiled loop, with the time of each of its parts
+alone. A no-op env with the same spaces and ``info`` (``_floor.py``) gives the Python a step costs whatever
+its physics, and what the 2 x target leaves for the compiled call.
 """
 
 from __future__ import annotations
@@ -59,13 +59,16 @@ def child(config: str, steps: int, repeats: int, model: str | None) -> None:
     rate = best_rate(step_loop(env, random_actions(env.action_space, steps)), repeats)
     result = {"steps_per_s": rate}
     if config == "default":
+        from _plant_loop import function_ns
+
         result["breakdown_us"] = breakdown(env.unwrapped)
+        result["functions_ns"] = function_ns()
     report(result)
 
 
 def breakdown(env) -> dict[str, float]:
     """Per-call time (µs) of the step's parts and of resets."""
-    from _plant_loop import evaluation_us  # imported here: the Pendulum child stays without numba
+    from _plant_loop import PARTS, evaluation_us  # imported here: the Pendulum child stays without numba
 
     from turbenv.envs import stepper as S
 
@@ -96,7 +99,10 @@ def breakdown(env) -> dict[str, float]:
         out[name] = (time.perf_counter() - start) / n * 1e6
     env.reset(seed=1)
     out["one plant evaluation (compiled loop)"] = evaluation_us(env, False)
+    for part in range(1, len(PARTS)):
+        out[f"  {PARTS[part]}"] = evaluation_us(env, False, part)
     out["one plant evaluation with damping"] = evaluation_us(env, True)
+    out["  fuzzy coefficients (with the rows at α ± δ)"] = evaluation_us(env, True, 2)
     return out
 
 
@@ -126,7 +132,9 @@ def main() -> None:
         print(f"{LABELS[config]:36s} {r['steps_per_s']:10.0f} steps/s  peak {r['peak_rss_mb']:5.0f} MB  "
               f"({r['steps_per_s'] / pendulum['steps_per_s']:.3f} x Pendulum-v1; target 2 x)")
         for name, us in r.get("breakdown_us", {}).items():
-            print(f"    {name:44s} {us:8.1f} µs")
+            print(f"    {name:44s} {us:8.2f} µs")
+        for name, ns in r.get("functions_ns", {}).items():
+            print(f"    {'one scalar ' + name + ' (compiled loop)':44s} {ns:8.1f} ns")
     print(machine_report().splitlines()[1].replace("load average", "load average at the end"))
 
 
