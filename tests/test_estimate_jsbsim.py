@@ -177,7 +177,11 @@ def test_fit_aero_cli_scores_against_the_truth(tmp_path: Path) -> None:
     assert score is not None, result.output
     assert float(score.group(1)) >= 0.95, result.output  # measured 0.955 (C_m, the shipped flight)
     assert "Cm: rows weighted by the local reliability of q" in result.output
+    # a cruise at one altitude: Mach and qbar are collinear (variance inflation above 100 in C_X, C_Z, C_m)
+    assert "warning: Mach and q̄ move together in this record" in result.stderr
     assert out.exists()
+    speed = json.loads(out.read_text())["metadata"]["speed_vif"]
+    assert set(speed) == {"CX", "CZ", "Cm"} and all(min(v.values()) > 50 for v in speed.values())
 
 
 @pytest.mark.parametrize(

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 from kinematic_flight import write_flight
 
@@ -148,3 +149,29 @@ def test_an_input_constant_to_rounding_is_a_constant_column() -> None:
     vif = variance_inflation(X)
     assert np.isinf(vif[1]) and np.isinf(vif[3])
     assert np.all(np.isfinite(vif[[0, 2]])) and np.all(vif[[0, 2]] < 1.1)
+
+
+@pytest.mark.parametrize("collinear", [False, True])
+def test_mach_and_qbar_moving_together_are_said_to(collinear: bool) -> None:
+    """At one altitude q̄ follows M (the shipped cruise: variance inflation above 100); through a climb it
+    does not. Only the first gets the warning, whose factors are those of the training data."""
+    from turbenv.aero.aerodynamics import ALL_INPUTS, COEFFICIENTS, FuzzyAerodynamics
+
+    rng = np.random.default_rng(3)
+    n = 800
+    frame = {name: rng.normal(0.0, 0.01, n) for name in ALL_INPUTS}
+    frame["alpha"] = 0.05 + rng.normal(0.0, 0.01, n)
+    frame["mach"] = 0.78 + rng.normal(0.0, 0.003, n)
+    frame["qbar"] = (11200.0 * (frame["mach"] / 0.78) ** 2 + rng.normal(0.0, 5.0, n) if collinear
+                     else 11200.0 + rng.normal(0.0, 80.0, n))
+    frame["time_s"] = np.arange(n) / 8.0
+    for coef in COEFFICIENTS:
+        frame[coef] = 0.1 * frame["alpha"] + rng.normal(0.0, 1e-4, n)
+    aero = FuzzyAerodynamics.fit_frame(pd.DataFrame(frame), n_alpha_mf=2, holdout=False)
+    assert set(aero.metadata["speed_vif"]) == {"CX", "CZ", "Cm"}
+    warning = aero.speed_warning()
+    if collinear:
+        assert warning is not None and warning.startswith("Mach and q̄ move together in this record")
+        assert min(aero.metadata["speed_vif"]["CX"].values()) > 10.0
+    else:
+        assert warning is None and max(aero.metadata["speed_vif"]["CX"].values()) < 2.0

@@ -39,6 +39,8 @@ ALL_INPUTS: tuple[str, ...] = tuple(dict.fromkeys(LONGITUDINAL_INPUTS + LATERAL_
 #: unsteady inputs whose effect is frozen out of a model when the data cannot separate it from the others
 FREEZABLE: tuple[str, ...] = ("alpha_dot", "k1", "beta_dot", "k2")
 VIF_LIMIT = 10.0
+#: the flight condition's inputs: in a record flown at one altitude q̄ = γ p M² / 2 moves with M alone
+SPEED_INPUTS: tuple[str, ...] = ("mach", "qbar")
 DRIFT_PERIOD_S = 600.0
 
 
@@ -144,7 +146,7 @@ class FuzzyAerodynamics:
             x = x[coef] if isinstance(x, Mapping) else x
             return x.iloc[rows] if x is not None and rows is not None else x
 
-        models, scores, frozen = {}, {}, {}
+        models, scores, frozen, speed = {}, {}, {}, {}
         for coef, names in COEFFICIENTS.items():
             if only is not None and coef not in only:
                 continue
@@ -153,6 +155,8 @@ class FuzzyAerodynamics:
             y = data[coef].to_numpy()
             Z = None if instruments_c is None else inputs_matrix(instruments_c, names)
             vif = variance_inflation(X)
+            if all(name in names for name in SPEED_INPUTS):
+                speed[coef] = {name: round(float(min(vif[names.index(name)], 1e12)), 1) for name in SPEED_INPUTS}
             for k, name in enumerate(names):
                 if name in FREEZABLE and (quasi_steady or vif[k] > VIF_LIMIT):
                     X[:, k] = 0.0
@@ -179,9 +183,23 @@ class FuzzyAerodynamics:
         meta = dict(metadata or {})
         meta["scores"] = scores
         meta["frozen_inputs"] = frozen
+        meta["speed_vif"] = speed
         meta["drift_removed"] = [c for c in COEFFICIENTS if c in drifting]
         meta["inputs"] = {k: list(v) for k, v in COEFFICIENTS.items()}
         return cls(models, meta)
+
+    def speed_warning(self) -> str | None:
+        """A sentence saying that the record does not separate the models' slopes in Mach and q̄ (both inputs'
+        variance inflation factors above :data:`VIF_LIMIT` in a model), or None."""
+        entangled = {c: v for c, v in self.metadata.get("speed_vif", {}).items()
+                     if all(v.get(n, 0.0) > VIF_LIMIT for n in SPEED_INPUTS)}
+        if not entangled:
+            return None
+        worst = min(entangled.values(), key=lambda v: min(v.values()))
+        return (f"Mach and q̄ move together in this record (variance inflation factors {worst['mach']:g} and "
+                f"{worst['qbar']:g} in {', '.join(entangled)}): the models' separate slopes in them are not "
+                "identified, and a plant built from them (the env) extrapolates those slopes as airspeed and "
+                "altitude change, in its phugoid above all (the env says when that diverges)")
 
     # ------------------------------------------------------------------ evaluation
     def coefficient(self, name: str, inputs: Mapping[str, Any]) -> np.ndarray:

@@ -54,6 +54,9 @@ def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[fl
         click.echo(f"turbenv: warning: the elevator moves {np.degrees(motion):.3f}° RMS in the identification band "
                    f"(under {np.degrees(MIN_ELEVATOR_MOTION_RAD):g}°): C_mδe is the recorder's noise, not the "
                    "aircraft's, and the models are no plant for the env's elevator", err=True)
+    speed = aero.speed_warning()
+    if speed is not None:
+        click.echo(f"turbenv: warning: {speed}", err=True)
     for coef, s in aero.scores.items():
         against = f", held-out R² {s['r2_test_reference']:.3f} against the truth" if reference else ""
         click.echo(f"{coef:>2}: R train {s['R_train']:.3f}  R held-out {s['R_test']:.3f}  "
