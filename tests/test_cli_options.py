@@ -16,6 +16,7 @@ FDR = ["--aircraft", str(DEFAULT_FLIGHT / "aircraft.json")]
 
 @pytest.mark.parametrize(("argv", "option"), [
     (["fit-aero", str(DEFAULT_FLIGHT / "fdr.csv"), *FDR, "-o", "{out}/m.json", "--n-alpha-mf", "0"], "--n-alpha-mf"),
+    (["fit-aero", str(DEFAULT_FLIGHT / "fdr.csv"), *FDR, "-o", "{out}/m.json", "--freeze", "qbr"], "--freeze"),
     (["replay", str(DEFAULT_WIND), "-o", "{out}/replay", "--seed", "-5"], "--seed"),
     (["replay", str(DEFAULT_WIND), "-o", "{out}/replay", "--max-steps", "0"], "--max-steps"),
 ])

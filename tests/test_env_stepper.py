@@ -89,6 +89,19 @@ def test_a_divergent_phugoid_is_said_and_the_shipped_one_is_not(aero: FuzzyAerod
         TurbulencePlungeEnv(model=refitted)
 
 
+def test_freezing_qbar_gives_the_refit_a_damped_phugoid() -> None:
+    """Mach and q̄ move together in the shipped cruise; fitted without q̄ (``fit-aero --freeze qbar``) the refit's
+    phugoid is damped (measured +0.075) instead of doubling in under a minute."""
+    frozen = fit_aero(read_fdr(DEFAULT_FLIGHT / "fdr.csv"), load_aircraft(DEFAULT_FLIGHT / "aircraft.json"),
+                      quasi_steady=True, freeze=("qbar",))
+    assert all("qbar" in frozen.metadata["frozen_inputs"][c] for c in ("CX", "CZ", "Cm"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ModelWarning)
+        env = TurbulencePlungeEnv(model=frozen)
+    wn, zeta = phugoid(linearize(env)[0])
+    assert 0.05 < wn < 0.08 and 0.03 < zeta < 0.15
+
+
 def test_restandardised_models_give_the_same_outputs(refitted: FuzzyAerodynamics) -> None:
     cx, cm = refitted.models["CX"], refitted.models["Cm"]
     assert restandardise(cx._args, cx._args) is not None

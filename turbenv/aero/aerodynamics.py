@@ -118,6 +118,7 @@ class FuzzyAerodynamics:
         drifting: tuple[str, ...] = (),
         only: tuple[str, ...] | None = None,
         weights: Mapping[str, np.ndarray] | None = None,
+        freeze: tuple[str, ...] = (),
     ) -> FuzzyAerodynamics:
         """Fit the six models on ``frame`` (columns :data:`ALL_INPUTS` and the coefficients), rows ``rows``.
 
@@ -139,8 +140,14 @@ class FuzzyAerodynamics:
         fit); the result then answers :meth:`coefficient` and :meth:`derivative` for them only -- for an
         intermediate pass that needs one model, not for saving. ``weights``: coefficient name -> row weights of
         that model's fit (rows as its frame; e.g. the C_m model's
-        :func:`~turbenv.estimate.reliability.excitation_weights`); the scores stay unweighted.
+        :func:`~turbenv.estimate.reliability.excitation_weights`); the scores stay unweighted. ``freeze``: inputs
+        frozen out of every model that has them, as the unsteady ones are (e.g. ``("qbar",)`` for a record
+        flown at one altitude, where q̄ follows Mach: :meth:`speed_warning`).
         """
+
+        unknown = [name for name in freeze if name not in ALL_INPUTS]
+        if unknown:
+            raise ValueError(f"cannot freeze {', '.join(unknown)}: the models' inputs are {', '.join(ALL_INPUTS)}")
 
         def own(x: Any, coef: str) -> Any:
             x = x[coef] if isinstance(x, Mapping) else x
@@ -158,7 +165,7 @@ class FuzzyAerodynamics:
             if all(name in names for name in SPEED_INPUTS):
                 speed[coef] = {name: round(float(min(vif[names.index(name)], 1e12)), 1) for name in SPEED_INPUTS}
             for k, name in enumerate(names):
-                if name in FREEZABLE and (quasi_steady or vif[k] > VIF_LIMIT):
+                if name in freeze or (name in FREEZABLE and (quasi_steady or vif[k] > VIF_LIMIT)):
                     X[:, k] = 0.0
                     if Z is not None:
                         Z[:, k] = 0.0

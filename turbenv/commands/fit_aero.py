@@ -19,6 +19,9 @@ from turbenv.commands._common import fdr_arguments, load_inputs
 @click.option("--quasi-steady", is_flag=True, help="Leave out the unsteady inputs (alpha-dot, k1, beta-dot, k2).")
 @click.option("--single-pass", is_flag=True,
               help="Least squares on the vane's α only (no second pass with α from the normal force as instrument).")
+@click.option("--freeze", default="", metavar="NAMES",
+              help="Comma-separated model inputs to leave out of every model that has them, e.g. qbar where the "
+                   "record flew at one altitude and q̄ follows Mach (fit-aero warns then).")
 @click.option("--truth", "truth_path", type=click.Path(exists=True, dir_okay=False), default=None,
               help="A synthetic flight's truth.csv: also score the held-out predictions against its coefficients.")
 @click.option("--jackknife", is_flag=True,
@@ -27,8 +30,8 @@ from turbenv.commands._common import fdr_arguments, load_inputs
                    "the reliability of the vane and of the pitch rate at least 0.8), and if not why; and the "
                    "vane's quantisation step against α's motion in the identification band.")
 def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[float, float] | None, output: str,
-             plots: str | None, n_alpha_mf: int, quasi_steady: bool, single_pass: bool, truth_path: str | None,
-             jackknife: bool) -> None:
+             plots: str | None, n_alpha_mf: int, quasi_steady: bool, single_pass: bool, freeze: str,
+             truth_path: str | None, jackknife: bool) -> None:
     """Fit the fuzzy-logic models C_X, C_Y, C_Z, C_l, C_m, C_n to FDR and write OUTPUT.
 
     The models are identified as the estimator does (two passes: the second takes α̇ and k₁ from the fused α
@@ -36,16 +39,22 @@ def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[fl
     multiple correlation coefficient R on the training data and on time-blocked held-out data; with --truth,
     also the held-out R² against the simulator's own coefficients (treated like the FDR's).
     """
+    from turbenv.aero.aerodynamics import ALL_INPUTS  # deferred: CLI start-up
     from turbenv.estimate.identify import fit_aerodynamics, fit_two_pass  # deferred: CLI start-up
     from turbenv.estimate.reconstruct import reconstruct  # deferred: CLI start-up
     from turbenv.validation import read_truth, truth_coefficients  # deferred: CLI start-up
 
+    frozen = tuple(name.strip() for name in freeze.split(",") if name.strip())
+    unknown = [name for name in frozen if name not in ALL_INPUTS]
+    if unknown:
+        raise click.BadParameter(f"{', '.join(unknown)} is not a model input ({', '.join(ALL_INPUTS)})",
+                                 param_hint="'--freeze'")
     record, aircraft = load_inputs(fdr, aircraft_path, mapping, window)
     rec = reconstruct(record, aircraft)
     reference = (truth_coefficients(read_truth(truth_path), rec.t, aircraft, truth_path)
                  if truth_path else None)
     fit = fit_aerodynamics if single_pass else fit_two_pass
-    aero = fit(rec, n_alpha_mf, quasi_steady=quasi_steady, reference=reference)
+    aero = fit(rec, n_alpha_mf, quasi_steady=quasi_steady, reference=reference, freeze=frozen)
     aero.save(output)
     from turbenv.estimate.reliability import MIN_ELEVATOR_MOTION_RAD  # deferred: CLI start-up
 
@@ -55,7 +64,7 @@ def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[fl
                    f"(under {np.degrees(MIN_ELEVATOR_MOTION_RAD):g}°): C_mδe is the recorder's noise, not the "
                    "aircraft's, and the models are no plant for the env's elevator", err=True)
     speed = aero.speed_warning()
-    if speed is not None:
+    if speed is not None and "qbar" not in frozen and "mach" not in frozen:
         click.echo(f"turbenv: warning: {speed}", err=True)
     for coef, s in aero.scores.items():
         against = f", held-out R² {s['r2_test_reference']:.3f} against the truth" if reference else ""

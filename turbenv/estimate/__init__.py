@@ -49,6 +49,7 @@ def fit_aero(
     n_alpha_mf: int = 5,
     quasi_steady: bool = False,
     single_pass: bool = False,
+    freeze: tuple[str, ...] = (),
 ) -> FuzzyAerodynamics:
     """Fit the six fuzzy-logic aerodynamic models of a record, as ``turbenv fit-aero`` does.
 
@@ -64,6 +65,9 @@ def fit_aero(
         Leave out the unsteady inputs (α̇, k₁, β̇, k₂).
     single_pass : bool, default False
         Least squares on the vane's α only, without the second, instrumental-variable pass.
+    freeze : tuple of str, default ()
+        Model inputs left out of every model that has them (e.g. ``("qbar",)`` where a record flown at one
+        altitude does not separate q̄ from Mach: ``FuzzyAerodynamics.speed_warning``).
 
     Returns
     -------
@@ -75,7 +79,7 @@ def fit_aero(
 
     rec = reconstruct(record, aircraft)
     fit = fit_aerodynamics if single_pass else fit_two_pass
-    return fit(rec, n_alpha_mf, quasi_steady=quasi_steady)
+    return fit(rec, n_alpha_mf, quasi_steady=quasi_steady, freeze=tuple(freeze))
 
 
 __getattr__, __dir__ = lazy_exports(globals(), _LAZY)

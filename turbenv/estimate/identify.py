@@ -155,6 +155,7 @@ def fit_aerodynamics(
     alpha_instrument: np.ndarray | None = None,
     exclude_s: tuple[float, float] | None = None,
     only: tuple[str, ...] | None = None,
+    freeze: tuple[str, ...] = (),
 ) -> FuzzyAerodynamics:
     """The six fuzzy models of a reconstruction; ``alpha`` (e.g. the fused α) gives α̇ and k₁ when given.
 
@@ -166,7 +167,7 @@ def fit_aerodynamics(
     by instrumental variables against the vane's noise (:func:`instrument_frame`). ``exclude_s = (t0, t1)``
     leaves the training rows with t0 <= t < t1 out (a time block, for :mod:`turbenv.estimate.jackknife`).
     ``only``: fit these models alone (:meth:`FuzzyAerodynamics.fit_frame`; no pitch-rate reliability unless C_m
-    is among them).
+    is among them). ``freeze``: inputs frozen out of every model (:meth:`FuzzyAerodynamics.fit_frame`).
     """
     slow_vane = rec.record["aoa"].rate_hz < MIN_RATE_FOR_FILTERED_FIT_HZ
     # with a slow vane and an 8 Hz α history, only C_Z stays on the vane's instants (fitted on the fused α it
@@ -214,7 +215,7 @@ def fit_aerodynamics(
         meta["training"] += f"; rows of {t0:g}-{t1:g} s left out"
     return FuzzyAerodynamics.fit_frame({c: f for c, (f, _) in frames.items()}, None, n_alpha_mf=n_alpha_mf,
                                        metadata=meta, quasi_steady=quasi_steady, holdout=holdout, reference=ref,
-                                       instruments=inst, drifting=DRIFTING, only=only,
+                                       instruments=inst, drifting=DRIFTING, only=only, freeze=freeze,
                                        weights={c: w.to_numpy() for c, w in weights.items()})
 
 
@@ -235,7 +236,8 @@ def vane_linear_fusion(rec: Reconstruction) -> FusedAlpha | None:
 
 
 def fusion_fitter(rec: Reconstruction, first: FuzzyAerodynamics, n_alpha_mf: int = 5,
-                  quasi_steady: bool = False, *, linear: FusedAlpha | None) -> tuple[Fitter, FusedAlpha]:
+                  quasi_steady: bool = False, *, linear: FusedAlpha | None,
+                  freeze: tuple[str, ...] = ()) -> tuple[Fitter, FusedAlpha]:
     """The second pass's fit, α fused through a C_Z model (:func:`turbenv.estimate.alpha.best_fusion`) giving α̇
     and k₁ and α from the normal force alone as the vane's instrument; and the fusion.
 
@@ -253,7 +255,7 @@ def fusion_fitter(rec: Reconstruction, first: FuzzyAerodynamics, n_alpha_mf: int
 
     def fit_with(fusion: FusedAlpha) -> Fitter:
         return partial(fit_aerodynamics, rec, n_alpha_mf, alpha=fusion.alpha, quasi_steady=quasi_steady,
-                       alpha_instrument=fusion.alpha_lift)
+                       alpha_instrument=fusion.alpha_lift, freeze=freeze)
 
     fused, _ = best_fusion(rec.frame, first, vane, bias, linear)
     for _ in range(MAX_FUSIONS - 1):
@@ -281,13 +283,14 @@ def refit_with_fusion(
     return fit(holdout=holdout, reference=reference), fused
 
 
-def two_pass_fitter(rec: Reconstruction, n_alpha_mf: int = 5, quasi_steady: bool = False) -> Fitter:
+def two_pass_fitter(rec: Reconstruction, n_alpha_mf: int = 5, quasi_steady: bool = False,
+                    freeze: tuple[str, ...] = ()) -> Fitter:
     """The estimator's final fit with the first pass done: the second pass (:func:`fusion_fitter`) when the first
     pass's C_Z carries α (training R² >= :data:`MIN_FUSION_R2`), else the first pass again (vane α, least squares)."""
-    first = fit_aerodynamics(rec, n_alpha_mf, quasi_steady=quasi_steady, holdout=False)
+    first = fit_aerodynamics(rec, n_alpha_mf, quasi_steady=quasi_steady, holdout=False, freeze=freeze)
     if first.scores["CZ"]["r2_train"] < MIN_FUSION_R2:
-        return partial(fit_aerodynamics, rec, n_alpha_mf, quasi_steady=quasi_steady)
-    return fusion_fitter(rec, first, n_alpha_mf, quasi_steady, linear=vane_linear_fusion(rec))[0]
+        return partial(fit_aerodynamics, rec, n_alpha_mf, quasi_steady=quasi_steady, freeze=freeze)
+    return fusion_fitter(rec, first, n_alpha_mf, quasi_steady, linear=vane_linear_fusion(rec), freeze=freeze)[0]
 
 
 def fit_two_pass(
@@ -296,9 +299,10 @@ def fit_two_pass(
     quasi_steady: bool = False,
     holdout: bool = True,
     reference: dict[str, np.ndarray] | None = None,
+    freeze: tuple[str, ...] = (),
 ) -> FuzzyAerodynamics:
     """The models as the estimator identifies them (:func:`two_pass_fitter`)."""
-    return two_pass_fitter(rec, n_alpha_mf, quasi_steady)(holdout=holdout, reference=reference)
+    return two_pass_fitter(rec, n_alpha_mf, quasi_steady, freeze)(holdout=holdout, reference=reference)
 
 
 def instrument_frame(
