@@ -1,7 +1,7 @@
 """The phugoid of a fuzzy-model plant against JSBSim's 737: stick fixed in calm air after an elevator pulse.
 
 Run ``python validation/phugoid.py [--model MODEL.json ...] [--minutes M]``. Each plant (the env with the
-shipped model, with every ``--model`` given, and JSBSim's 737 at the shipped model's trim condition) is
+shipped model and with every ``--model`` given, and after each JSBSim's 737 at that model's trim condition) is
 trimmed, given a 1 s elevator pulse (action 0.3: 1.5° trailing edge down), then flown with the trim elevator
 and throttle held through still air. Printed per plant: the largest airspeed change |ΔV_a| in each minute
 (a growing sequence is a divergent phugoid, a shrinking one a damped phugoid), when the episode ended and why,
@@ -62,15 +62,16 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         wind = calm_wind(Path(tmp) / "calm.csv", args.minutes)
-        cases = [("shipped model", "turbenv/TurbulencePlunge-v0", {})]
-        cases += [(m, "turbenv/TurbulencePlunge-v0", {"model": m}) for m in args.model]
-        cases.append(("JSBSim's 737", "turbenv/TurbulencePlunge-JSBSim-v0", {}))
-        for label, env_id, kwargs in cases:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", ModelWarning)  # the linearised mode is printed below
-                dv, end = fly(env_id, wind, args.minutes, **kwargs)
-                mode = "" if "JSBSim" in env_id else linear_mode(kwargs.get("model"))
-            print(f"{label}: max |ΔV_a| per minute, m/s: {', '.join(f'{v:.2f}' for v in dv)}; {end}{mode}")
+        for label, model in [("shipped model", None), *((m, m) for m in args.model)]:
+            kwargs = {} if model is None else {"model": model}
+            for plant, env_id in (("", "turbenv/TurbulencePlunge-v0"), ("JSBSim's 737 at its trim",
+                                                                         "turbenv/TurbulencePlunge-JSBSim-v0")):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", ModelWarning)  # the linearised mode is printed below
+                    dv, end = fly(env_id, wind, args.minutes, **kwargs)
+                    mode = linear_mode(model) if not plant else ""
+                name = f"  {plant}" if plant else label
+                print(f"{name}: max |ΔV_a| per minute, m/s: {', '.join(f'{v:.2f}' for v in dv)}; {end}{mode}")
 
 
 def linear_mode(model: object) -> str:
