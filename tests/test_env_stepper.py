@@ -95,6 +95,7 @@ def test_freezing_qbar_gives_the_refit_a_damped_phugoid() -> None:
     frozen = fit_aero(read_fdr(DEFAULT_FLIGHT / "fdr.csv"), load_aircraft(DEFAULT_FLIGHT / "aircraft.json"),
                       quasi_steady=True, freeze=("qbar",))
     assert all("qbar" in frozen.metadata["frozen_inputs"][c] for c in ("CX", "CZ", "Cm"))
+    assert frozen.speed_warning() is None  # fitted without q̄: no slope left to split
     with warnings.catch_warnings():
         warnings.simplefilter("error", ModelWarning)
         env = TurbulencePlungeEnv(model=frozen)

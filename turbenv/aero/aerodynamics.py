@@ -76,6 +76,11 @@ def variance_inflation(X: np.ndarray) -> np.ndarray:
     return vif
 
 
+def unknown_inputs(names: tuple[str, ...]) -> list[str]:
+    """The entries of ``names`` that are no model's input (not in :data:`ALL_INPUTS`)."""
+    return [name for name in names if name not in ALL_INPUTS]
+
+
 def _factory(names: tuple[str, ...], n_alpha: int, membership: str) -> FuzzyModel:
     return FuzzyModel(names, premise={"alpha": n_alpha}, membership=membership)
 
@@ -145,7 +150,7 @@ class FuzzyAerodynamics:
         flown at one altitude, where q̄ follows Mach: :meth:`speed_warning`).
         """
 
-        unknown = [name for name in freeze if name not in ALL_INPUTS]
+        unknown = unknown_inputs(freeze)
         if unknown:
             raise ValueError(f"cannot freeze {', '.join(unknown)}: the models' inputs are {', '.join(ALL_INPUTS)}")
 
@@ -197,9 +202,10 @@ class FuzzyAerodynamics:
 
     def speed_warning(self) -> str | None:
         """A sentence saying that the record does not separate the models' slopes in Mach and q̄ (both inputs'
-        variance inflation factors above :data:`VIF_LIMIT` in a model), or None."""
+        variance inflation factors above :data:`VIF_LIMIT` in a model that was fitted on both), or None."""
+        frozen = self.metadata.get("frozen_inputs", {})
         entangled = {c: v for c, v in self.metadata.get("speed_vif", {}).items()
-                     if all(v.get(n, 0.0) > VIF_LIMIT for n in SPEED_INPUTS)}
+                     if all(v.get(n, 0.0) > VIF_LIMIT and n not in frozen.get(c, {}) for n in SPEED_INPUTS)}
         if not entangled:
             return None
         worst = min(entangled.values(), key=lambda v: min(v.values()))

@@ -39,13 +39,13 @@ def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[fl
     multiple correlation coefficient R on the training data and on time-blocked held-out data; with --truth,
     also the held-out R² against the simulator's own coefficients (treated like the FDR's).
     """
-    from turbenv.aero.aerodynamics import ALL_INPUTS  # deferred: CLI start-up
+    from turbenv.aero.aerodynamics import ALL_INPUTS, unknown_inputs  # deferred: CLI start-up
     from turbenv.estimate.identify import fit_aerodynamics, fit_two_pass  # deferred: CLI start-up
     from turbenv.estimate.reconstruct import reconstruct  # deferred: CLI start-up
     from turbenv.validation import read_truth, truth_coefficients  # deferred: CLI start-up
 
     frozen = tuple(name.strip() for name in freeze.split(",") if name.strip())
-    unknown = [name for name in frozen if name not in ALL_INPUTS]
+    unknown = unknown_inputs(frozen)
     if unknown:
         raise click.BadParameter(f"{', '.join(unknown)} is not a model input ({', '.join(ALL_INPUTS)})",
                                  param_hint="'--freeze'")
@@ -64,7 +64,7 @@ def fit_aero(fdr: str, aircraft_path: str, mapping: str | None, window: tuple[fl
                    f"(under {np.degrees(MIN_ELEVATOR_MOTION_RAD):g}°): C_mδe is the recorder's noise, not the "
                    "aircraft's, and the models are no plant for the env's elevator", err=True)
     speed = aero.speed_warning()
-    if speed is not None and "qbar" not in frozen and "mach" not in frozen:
+    if speed is not None:
         click.echo(f"turbenv: warning: {speed}", err=True)
     for coef, s in aero.scores.items():
         against = f", held-out R² {s['r2_test_reference']:.3f} against the truth" if reference else ""

@@ -66,11 +66,12 @@ def _same_features(a: FuzzyModel, b: FuzzyModel) -> bool:
 def _group_arguments(aero: FuzzyAerodynamics, g: int) -> list[tuple] | None:
     """The kernel arguments of group ``g``'s three models, each standardised as the first
     (:func:`~turbenv.envs.alphapack.restandardise`), or None where their premise grids differ."""
-    first, *others = (_kernel_arguments(aero.models[name]) for name in PACK_ORDER[3 * g : 3 * g + 3])
+    lead, *others = (aero.models[name] for name in PACK_ORDER[3 * g : 3 * g + 3])
+    first = _kernel_arguments(lead)
     group = [first]
-    for args in others:
-        same = all(np.array_equal(u, v) for u, v in zip(args[:-1], first[:-1], strict=True))
-        group.append(args if same else restandardise(args, first))
+    for model in others:
+        args = _kernel_arguments(model)
+        group.append(args if _same_features(lead, model) else restandardise(args, first))
     return None if any(args is None for args in group) else group
 
 

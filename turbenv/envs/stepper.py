@@ -215,7 +215,8 @@ def _integrate(row: np.ndarray, prm: np.ndarray, ecfg: np.ndarray, wind: np.ndar
             return False
     x[:] = point
     aux[:] = aux_new
-    _remember_rates(row, t_end, f)
+    if exact:
+        _remember_rates(row, t_end, f)
     return True
 
 
