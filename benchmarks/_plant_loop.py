@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -15,6 +16,14 @@ from turbenv.envs.airdata import ALPHA_T, air_data
 PARTS: tuple[str, ...] = ("the whole evaluation", "air data, sines and cosines", "fuzzy coefficients",
                           "forces, moments, 6-DOF rates", "angle-rate solve, dx/dt, aux")
 """What :func:`evaluation_us` times: ``part`` 0 is :func:`turbenv.envs.kernel.plant_eval_into`, 1-4 its steps."""
+
+
+def _per_call(run: Callable[[int], float], n: int) -> float:
+    """Seconds per iteration of ``run(n)`` (a compiled loop of n iterations), after a warm-up ``run(10)``."""
+    run(10)
+    start = time.perf_counter()
+    run(n)
+    return (time.perf_counter() - start) / n
 
 
 @njit_cached
@@ -50,10 +59,7 @@ def evaluation_us(env, damping: bool, part: int = 0, n: int = 100_000) -> float:
     x, cmd = b.st[0, S.S_X:S.S_X + K.N_AUG].copy(), b.st[0, S.S_CMD:S.S_CMD + K.N_ACT].copy()
     args = (x, cmd, b.prm, b.tables[0], float(b.st[0, S.S_T0]), float(b.ecfg[S.E_WIND_DT]), b.atm, b.floats, b.ints,
             damping, b.work)
-    _evaluations(part, 10, *args)
-    start = time.perf_counter()
-    _evaluations(part, n, *args)
-    return (time.perf_counter() - start) / n * 1e6
+    return _per_call(lambda k: _evaluations(part, k, *args), n) * 1e6
 
 
 @njit_cached
@@ -74,10 +80,5 @@ def _functions(kind: int, n: int) -> float:
 def function_ns(n: int = 2_000_000) -> dict[str, float]:
     """Time (ns) of one scalar exp, sin and atan2 in a compiled loop: what an evaluation's transcendental
     functions cost one at a time (numba vectorises them only with a vector math library, SVML)."""
-    out = {}
-    for kind, name in enumerate(("exp", "sin", "atan2")):
-        _functions(kind, 10)
-        start = time.perf_counter()
-        _functions(kind, n)
-        out[name] = (time.perf_counter() - start) / n * 1e9
-    return out
+    return {name: _per_call(lambda k, kind=kind: _functions(kind, k), n) * 1e9
+            for kind, name in enumerate(("exp", "sin", "atan2"))}
